@@ -671,69 +671,89 @@ def _condensed_stiffness(vehicle: Vehicle) -> np.ndarray:
     not the highest: eigh(K_c, M) loses eps lambda_max / lambda_k relative,
     so it is the accurate form for the upper modes.
     """
-    return _condensed_with_rotations(vehicle)[0]
+    Kc = _condensed_with_rotations(vehicle)[0]
+    return 0.5 * (Kc + Kc.T)
 
 
 def _condensed_with_rotations(vehicle: Vehicle):
-    """K_c of :func:`_condensed_stiffness`, the rotation recovery and a bound
-    for it.
+    """K_c of :func:`_condensed_stiffness`, the recovery of the condensed
+    DOFs and a bound for it.
 
-    Returns ``(Kc, rotations, row_norms)``: ``rotations(w)`` maps station
+    Returns ``(Kc, recover, row_norms)``, Kc symmetric to rounding (not
+    symmetrised, for eigensolvers that read one triangle).  ``recover(w)`` maps station
     deflections w (p, k) to the station slopes (aft side at a joint) of the
     same condensed model, theta = -(K_ss^-1 K_sm w) restricted to the slope
-    DOFs, by one banded sparse solve (O(p k)); it is exact for any
-    deflection of the model and involves no frequency, so an eigenvector's
-    error reaches its slopes without amplification.  ``row_norms`` (p,) are
-    the 2-norms of the rows of that map times M^-1/2: the largest station
-    slope change a deflection change dw with ||M^1/2 dw|| = 1 can cause.
+    DOFs, by one banded solve (K_ss has bandwidth 3 in the DOFs' order
+    along x, so O(p k)); it is exact for any deflection of the model and
+    involves no frequency, so an eigenvector's error reaches its slopes
+    without amplification.  ``recover(w, moments=True)`` also returns the
+    bending moment at each station from the element end forces (zero at the
+    free ends) and a bound on its rounding, the same sums in absolute
+    values: ``(theta, M, M_round)``.  ``row_norms`` (p,) are the 2-norms of
+    the rows of the slope map times M^-1/2: the largest station slope change
+    a deflection change dw with ||M^1/2 dw|| = 1 can cause.
     """
     model = _assemble(vehicle, stiffness=True)
     K = model.K.tocsc()
     st = model.w_st
     rest = np.setdiff1d(np.arange(model.n), st)
-    Kss = K[rest][:, rest].tocsc()
+    Kss = K[rest][:, rest].tocoo()
     Ksm_sp = K[rest][:, st].tocsr()
-    lu = scipy.sparse.linalg.splu(Kss)
-    X = lu.solve(Ksm_sp.toarray())
+    # K_ss in LAPACK band storage (LU with partial pivoting, like a sparse LU)
+    bw = int(np.abs(Kss.row - Kss.col).max()) if Kss.nnz else 0
+    band = np.zeros((2 * bw + 1, rest.size))
+    band[bw + Kss.row - Kss.col, Kss.col] = Kss.data
+
+    def solve(b: np.ndarray) -> np.ndarray:
+        return scipy.linalg.solve_banded(
+            (bw, bw), band, b, overwrite_b=True, check_finite=False
+        )
+
+    X = solve(Ksm_sp.toarray())
     Kc = K[st][:, st].toarray() - Ksm_sp.T @ X
     th = np.searchsorted(rest, model.th_st)
     row_norms = np.linalg.norm(X[th] / np.sqrt(model.mass)[None, :], axis=1)
+    del X
 
-    def rotations(w: np.ndarray) -> np.ndarray:
-        return -lu.solve(np.asarray(Ksm_sp @ w))[th]
-
-    # element end forces s = f^-1 T u (2 x 2 blocks), the bending moment at
-    # the aft end of each element P L + M0 (EI w'' = M, M = P (L - s) + M0)
+    # element end forces s = f^-1 T u (2 x 2 blocks) of the element starting
+    # at each station but the first and the last: the bending moment at its
+    # forward end is P L + M0 (EI w'' = M, M = P (L - s) + M0), with
+    # P = (f22 d - f12 phi) / det and M0 = (f11 phi - f12 d) / det, a linear
+    # map of the deformations (d, phi) = T u, so of the nodal DOFs u; its
+    # rounding is bounded by the same sums in absolute values
+    se = model.st_elem[1:-1]
     fd = model.f.diagonal()
-    eP = np.arange(0, 2 * model.n_elements, 2)
-    eM = eP + 1
-    f11, f22 = fd[eP], fd[eM]
-    f12 = np.asarray(model.f[eP, eM]).ravel()
+    f11, f22 = fd[2 * se], fd[2 * se + 1]
+    f12 = np.asarray(model.f[2 * se, 2 * se + 1]).ravel()
     det = f11 * f22 - f12 * f12
-    Tabs = abs(model.T)
-    Lel = model.elem_len
-    se = model.st_elem
+    L = model.elem_len[se]
+    diag = scipy.sparse.diags
+    Td, Tphi = model.T[2 * se], model.T[2 * se + 1]
+    Mop = diag((f22 * L - f12) / det) @ Td + diag((f11 - f12 * L) / det) @ Tphi
+    Rop = diag((f22 * L + abs(f12)) / det) @ abs(Td)
+    Rop = Rop + diag((f11 + abs(f12) * L) / det) @ abs(Tphi)
+    Mop, Rop = Mop.tocsc(), Rop.tocsc()
+    # each split into the columns of the station deflections and of the rest
+    M_st, M_rest, R_st, R_rest = (
+        A[:, idx].tocsr() for A in (Mop, Rop) for idx in (st, rest)
+    )
 
-    def moments(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        u = np.zeros((model.n, w.shape[1]))
-        u[st] = w
-        u[rest] = -lu.solve(np.asarray(Ksm_sp @ w))
-        Tu, Ta = model.T @ u, Tabs @ np.abs(u)
-        d, phi = Tu[eP], Tu[eM]
-        P = (f22[:, None] * d - f12[:, None] * phi) / det[:, None]
-        M0 = (f11[:, None] * phi - f12[:, None] * d) / det[:, None]
-        Ma = P * Lel[:, None] + M0
-        # rounding: the same sums in absolute values
-        Pa = (f22[:, None] * Ta[eP] + np.abs(f12)[:, None] * Ta[eM]) / det[:, None]
-        Ra = (f11[:, None] * Ta[eM] + np.abs(f12)[:, None] * Ta[eP]) / det[:, None]
-        Ra = Ra + Pa * Lel[:, None]
-        M = np.where(se[:, None] >= 0, Ma[se], 0.0)
-        R = np.where(se[:, None] >= 0, Ra[se], 0.0)
-        M[0] = 0.0  # the free ends carry no moment (natural conditions)
-        M[-1] = 0.0
-        return M, R
+    def recover(w: np.ndarray, moments: bool = False):
+        # row-major throughout: sparse products and row gathers want it
+        w = np.ascontiguousarray(w)
+        ur = np.ascontiguousarray(-solve(np.asarray(Ksm_sp @ w)))
+        theta = ur[th]
+        if not moments:
+            return theta
+        # the free ends carry no moment (natural conditions)
+        M = np.zeros((vehicle.n_stations, w.shape[1]))
+        R = np.zeros_like(M)
+        M[1:-1] = M_st @ w + M_rest @ ur
+        R[1:-1] = R_st @ np.abs(w) + R_rest @ np.abs(ur)
+        return theta, M, R
 
-    return 0.5 * (Kc + Kc.T), rotations, row_norms, moments
+    # symmetric to rounding (LAPACK's symmetric solvers read one triangle)
+    return Kc, recover, row_norms
 
 
 def _check_n_modes(vehicle: Vehicle, n_modes: int) -> None:

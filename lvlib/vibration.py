@@ -415,16 +415,16 @@ def free_free_modes(
     for fallback in fallbacks:
         if not bad.any():
             break
-        state = (omega.copy(), y.copy(), slope.copy(), moment.copy())
         try:
             with np.errstate(all="ignore"):  # estimates may overflow to inf
                 bad, err_omega, err = fallback(
                     vehicle, sc, bad, omega, y, slope, moment, err_omega, err
                 )
         except (RuntimeError, ValueError, np.linalg.LinAlgError):
-            # the stiffness form cannot be factored for these data
-            # (singular to round-off): keep the flexibility answer
-            omega[:], y[:], slope[:], moment[:] = state
+            # the stiffness form cannot be factored for these data (singular
+            # to round-off): keep the flexibility answer (a fallback writes
+            # into the arrays only once all its computation has succeeded)
+            pass
     # still a placeholder, or no two correct digits: an error, not a number
     lost = bad & ~(err_omega <= _LOST_RTOL)
     if lost.any():
@@ -466,10 +466,11 @@ def _flexibility_modes(vehicle, sc, R, W, n_modes, solve):
     lam, z, err_omega = lam[:n_modes], z[:, :n_modes], err_omega[:n_modes]
 
     omega = 1.0 / np.sqrt(lam)
-    y = z / np.sqrt(m)[:, None]
-    ymax = np.abs(y).max(axis=0)
-    dy = np.fmin(err_shape[None, :] / (np.sqrt(m)[:, None] * ymax[None, :]), 1.0)
-    _normalise_columns(y)
+    sq = np.sqrt(m)
+    y = z / sq[:, None]
+    ymax = 1.0 / np.abs(_normalise_columns(y))  # largest |y| before scaling
+    # error of the unit modes: at most err_shape / sqrt(m_n) at station n
+    dy = np.fmin(err_shape / (sq.min() * ymax), 1.0)
     # The eigenvector error is a mix of the other modes; the flexibility
     # form's (relative to the gap in 1/omega^2) is mostly of the neighbouring
     # and higher modes, whose share reaches moments and slopes computed at
@@ -477,10 +478,8 @@ def _flexibility_modes(vehicle, sc, R, W, n_modes, solve):
     # relative shape error dy (checked against 60-digit solutions,
     # tests/validation/test_extreme.py); propagating dy through the loads
     # as if it were arbitrary would overstate it by (omega_k / omega_1)^2.
-    slope, moment, err_slope, err_moment = _post_process(
-        sc, y, omega, dy, through_loads=False
-    )
-    err = np.maximum.reduce([np.minimum(dy.max(axis=0), 1.0), err_slope, err_moment])
+    slope, moment, err_slope, err_moment = _post_process(sc, y, omega, dy)
+    err = np.maximum.reduce([dy, err_slope, err_moment])
 
     return omega, y, slope, moment, err_omega, err
 
@@ -557,14 +556,14 @@ def _physical(vehicle, sc, omega, y, slope, moment) -> Modes:
     )
 
 
-def _post_process(sc, y, omega, dy, through_loads=True):
+def _post_process(sc, y, omega, dy):
     """Slopes and moments of unit modes y (p, k) in nondimensional units, with
     error bounds relative to each mode's largest slope and moment.
 
-    ``dy`` (p, k) bounds the error of y; with ``through_loads`` False it
-    enters the rigid slope theta_0 only, and the moment and slope bounds are
-    those of the rounding of the sums (the caller accounts for the
-    eigenvector error's effect on them).  Moments: M_s = sum_{r>s} F_r (x_r -
+    ``dy`` (k,) bounds the error of y (largest over the stations); it enters
+    the rigid slope theta_0 only, and the moment and slope bounds are those
+    of the rounding of the sums (the caller accounts for the eigenvector
+    error's effect on them).  Moments: M_s = sum_{r>s} F_r (x_r -
     x_s) from the forward end, or -sum_{r<=s} F_r (x_r - x_s) from the aft
     end (equal because the loads are self-equilibrated); each station takes
     the end whose error bound is smaller.  Slopes: theta = theta_0 + int M/EI
@@ -575,7 +574,7 @@ def _post_process(sc, y, omega, dy, through_loads=True):
     x, m = sc.ic.x, sc.m
     w2 = (omega**2)[None, :]
     F = y * m[:, None] * w2
-    Fb = ((dy if through_loads else 0.0) + 4.0 * _EPS * np.abs(y)) * m[:, None] * w2
+    Fb = 4.0 * _EPS * np.abs(F)
     moment, Mb = _moments(x, F, Fb)
     theta_e, w = _integrate_moments(sc, moment)
     xc = x - x.mean()
@@ -588,7 +587,7 @@ def _post_process(sc, y, omega, dy, through_loads=True):
         # the deflection error is at most that times the length 1
         mb = Mb.max(axis=0)
         tb = mb * (sc.ic.eta[-1] + sc.ic.joint_kappa.sum())
-        err_theta0 = 2.0 * (dy.max(axis=0) + tb) / np.sqrt(xc @ xc / x.size)
+        err_theta0 = 2.0 * (dy + tb) / np.sqrt(xc @ xc / x.size)
         err_slope = (tb + err_theta0) / smax
         err_moment = mb / mmax
     return slope, moment, np.fmin(err_slope, 1.0), np.fmin(err_moment, 1.0)
@@ -747,7 +746,7 @@ def _upper_fallback(vehicle, sc, bad, omega, y, slope, moment, err_omega, err):
     estimates."""
     idx = np.flatnonzero(bad)
     lo, hi = max(idx[0] - 1, 0), min(idx[-1] + 1, sc.m.size - 3)
-    A, kscale, rot, rnorm, _ = _stiffness_matrix(vehicle, sc)
+    A, kscale, recover, rnorm = _stiffness_matrix(vehicle, sc)
     lam, z, n, _, info = dsyevr(A, compute_v=1, range="I", il=lo + 3, iu=hi + 3)
     if info != 0 or n != hi - lo + 1 or not np.all(lam[:n] > 0):
         return bad, err_omega, err
@@ -759,7 +758,7 @@ def _upper_fallback(vehicle, sc, bad, omega, y, slope, moment, err_omega, err):
     # slopes by the rotation recovery; their error at most ||dz|| (<= the
     # shape estimate, sin-theta) times the recovery's largest row norm
     sq = np.sqrt(sc.m)
-    theta = rot(z / sq[:, None])
+    theta = recover(z / sq[:, None])
     dz = np.fmin(_SAFETY * _EPS * kscale / gap, 1.0) + _SAFETY * _EPS
     e_theta = np.fmin(dz * rnorm.max() / np.abs(theta).max(axis=0), 1.0)
     # moments at omega_k: ||dz|| lambda_k times the sums' largest row norm
@@ -773,13 +772,13 @@ def _upper_fallback(vehicle, sc, bad, omega, y, slope, moment, err_omega, err):
 def _stiffness_matrix(vehicle, sc):
     """M^-1/2 K_c M^-1/2 of the condensed finite-element stiffness
     (nondimensional, Fortran order for LAPACK), a bound on its largest
-    eigenvalue (the largest absolute row sum), and the model's rotation
-    recovery (station slopes from station deflections) with its row norms
+    eigenvalue (the largest absolute row sum), and the model's recovery of
+    station slopes (and moments) from station deflections with its row norms
     (see :func:`lvlib.fem._condensed_with_rotations`)."""
     from .fem import _condensed_with_rotations
 
     sq = np.sqrt(sc.m)
-    A, rot, rnorm, moms = _condensed_with_rotations(_scaled_vehicle(vehicle, sc))
+    A, recover, rnorm = _condensed_with_rotations(_scaled_vehicle(vehicle, sc))
     A /= sq[:, None]
     A /= sq[None, :]
     a = np.abs(A)
@@ -792,10 +791,11 @@ def _stiffness_matrix(vehicle, sc):
     # for), which keeps every intermediate far from underflow.
     p = sc.m.size
     t = _EPS * kscale / (100.0 * p)
-    small = a < t
-    i = np.arange(p) * 0.7548776662466927  # a Hankel pattern, symmetric
-    A[small] = t * np.cos(np.add.outer(i, i) * 1000.0)[small]
-    return np.asfortranarray(A), kscale, rot, rnorm, moms
+    h = t * np.cos(np.arange(2 * p - 1) * 754.8776662466927)
+    hankel = np.lib.stride_tricks.sliding_window_view(h, p)  # h[i + j], symmetric
+    A = np.asfortranarray(A)
+    np.copyto(A, hankel, where=a < t)
+    return A, kscale, recover, rnorm
 
 
 def _stiffness_candidates(sc, lam, z, gap, kscale, theta, e_theta, e_mix, moments=None):
@@ -819,17 +819,17 @@ def _stiffness_candidates(sc, lam, z, gap, kscale, theta, e_theta, e_mix, moment
     eo = 0.5 * _SAFETY * _EPS * kscale / lam
     es = np.fmin(_SAFETY * _EPS * kscale / gap, 1.0)
     ys = z / sq[:, None]
-    ymax = np.abs(ys).max(axis=0)
-    dy = np.fmin(es[None, :] / (sq[:, None] * ymax[None, :]), 1.0)
     scale = _normalise_columns(ys)
+    # error of the unit modes: at most es / sqrt(m_n) times the scale at n
+    dy = np.fmin(es * np.abs(scale) / sq.min(), 1.0)
     om = np.sqrt(lam)
     if moments is None:  # those of the inertia loads at omega_k
-        _, ms, _, e_m = _post_process(sc, ys, om, dy, through_loads=False)
+        _, ms, _, e_m = _post_process(sc, ys, om, dy)
         e_m = np.fmin(e_m + e_mix, 1.0)
     else:
         ms, e_m = moments * scale[None, :], e_mix
     ss = theta * scale[None, :]
-    ef = np.maximum.reduce([np.minimum(dy.max(axis=0), 1.0), e_theta, e_m])
+    ef = np.maximum.reduce([dy, e_theta, e_m])
     return om, ys, ss, ms, eo, ef
 
 
@@ -899,9 +899,10 @@ def _split_modes(vehicle, sc, R, W, n_modes, eigensolver):
 
     The flexibility form loses eps h / lambda_k on lambda_k = 1/omega_k^2,
     the stiffness form eps lambda_max(K) / omega_k^2: the first is accurate
-    for the lower modes, the second for the upper ones.  One full MRRR
-    eigensolution of the stiffness form (cheaper than the divide-and-conquer
-    one of H) gives every omega^2 and its estimate; the flexibility form
+    for the lower modes, the second for the upper ones.  One full
+    divide-and-conquer eigensolution of the stiffness form gives every
+    omega^2 and its estimate (MRRR, dsyevr, computes the same vectors 4 to 10
+    times slower on this graded matrix, benchmarks/all_modes.py); the flexibility form
     then solves only the lower modes the stiffness form cannot deliver, plus
     those both forms are predicted to deliver (at most _SEAM of them), where
     each mode is taken from the form with the smaller estimate.  Modes are
@@ -909,9 +910,9 @@ def _split_modes(vehicle, sc, R, W, n_modes, eigensolver):
     exactly p - 2 elastic modes), so the seam has no gap and no duplicate.
     """
     p = sc.m.size
-    A, kscale, rot, rnorm, moms = _stiffness_matrix(vehicle, sc)
-    lam, z, n, _, info = dsyevr(A, compute_v=1, overwrite_a=1)
-    if info != 0 or n != p:
+    A, kscale, recover, rnorm = _stiffness_matrix(vehicle, sc)
+    lam, z, info = dsyevd(A, compute_v=1, overwrite_a=1)
+    if info != 0:
         return _flexibility_modes(vehicle, sc, R, W, n_modes, _eig_dense)
     lam_e = lam[2:]  # elastic omega^2, ascending (the two rigid ones are ~0)
     with np.errstate(divide="ignore"):
@@ -927,7 +928,7 @@ def _split_modes(vehicle, sc, R, W, n_modes, eigensolver):
     cols = np.flatnonzero(lam_e[:n_modes] > 0)
     cand = None
     if cols.size:
-        cand = _split_candidates(sc, lam, z, cols, kscale, rot, rnorm, moms)
+        cand = _split_candidates(sc, lam, z, cols, kscale, recover, rnorm)
         # where they miss the contract just above the seam (their moments
         # lose eps lambda_max(K) / omega_1^2), the flexibility form, if
         # predicted accurate there, solves those modes too
@@ -953,13 +954,13 @@ def _split_modes(vehicle, sc, R, W, n_modes, eigensolver):
     return omega, y, slope, moment, err_omega, err
 
 
-def _split_candidates(sc, lam, z, cols, kscale, rot, rnorm, moms):
+def _split_candidates(sc, lam, z, cols, kscale, recover, rnorm):
     """Stiffness-form candidates (as :func:`_stiffness_candidates`) for the
     elastic modes ``cols`` from the full eigensolution (lam, z: all p
     eigenpairs, the two rigid ones first), with first-order error bounds
     from every mode's share of the eigenvector error (O(p^2) work).  Slopes
-    and moments come from the finite-element model's own recovery (``rot``,
-    ``moms``), which involves no frequency: a mode's share of the error
+    and moments come from the finite-element model's own recovery
+    (``recover``), which involves no frequency: a mode's share of the error
     reaches them as its own slopes and moments, not amplified."""
     p = sc.m.size
     lam_e = lam[2:]
@@ -969,7 +970,7 @@ def _split_candidates(sc, lam, z, cols, kscale, rot, rnorm, moms):
     # values enter the bounds
     sq = np.sqrt(sc.m)
     ye = z[:, 2:] / sq[:, None]
-    theta = rot(ye)
+    theta, Me, Mr = recover(ye, moments=True)
     q = np.abs(theta).max(axis=0)
     xc = sc.ic.x - sc.m @ sc.ic.x
     q_rigid = 1.0 / math.sqrt(sc.m @ xc**2)  # pitch mode of unit M-norm
@@ -982,7 +983,6 @@ def _split_candidates(sc, lam, z, cols, kscale, rot, rnorm, moms):
         e_theta = (e_theta + eps_k * q_rigid / lam_e[cols] + q_round) / q[cols]
         # moments from the element forces (the rigid modes carry none), and
         # the rounding of that recovery
-        Me, Mr = moms(ye)
         qm = np.abs(Me).max(axis=0)
         e_mix = _mixing_bounds(lam_e, qm, cols, eps_k)
         e_mix = (e_mix + _SAFETY * _EPS * Mr[:, cols].max(axis=0)) / qm[cols]
