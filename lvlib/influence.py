@@ -113,7 +113,10 @@ def _interval_integrals(
     """Grid (stations and EI rows) and, per grid interval [a, b], the local
     integrals J_j = int_a^b (x - a)^j / EI dx, j = 0, 1, 2 (may overflow)."""
     inner = tx[(tx > 0) & (tx < xs[-1])]
-    grid = np.unique(np.concatenate([xs, inner]))
+    grid = xs
+    if inner.size:  # merge the sorted rows into the sorted stations
+        grid = np.sort(np.concatenate([xs, inner]))
+        grid = grid[np.append(True, grid[1:] != grid[:-1])]
     a, b = grid[:-1], grid[1:]
     h = b - a
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
@@ -144,11 +147,13 @@ def _integrals(
     integral is not finite."""
     grid, J0, J1, J2 = _interval_integrals(xs, tx, ei, interpolation)
     a = grid[:-1]
+    cum = np.zeros((3, grid.size))
     with np.errstate(over="ignore", invalid="ignore"):
-        seg = np.stack([J0, a * J0 + J1, a * a * J0 + 2 * a * J1 + J2])
-        cum = np.concatenate([np.zeros((3, 1)), np.cumsum(seg, axis=1)], axis=1)
-    bad = ~np.isfinite(cum).all(axis=0)
-    if bad.any():
+        cum[0, 1:], cum[1, 1:] = J0, a * J0 + J1
+        cum[2, 1:] = a * a * J0 + 2 * a * J1 + J2
+        np.cumsum(cum, axis=1, out=cum)
+    if not np.isfinite(cum).all():
+        bad = ~np.isfinite(cum).all(axis=0)
         i = int(np.argmax(bad)) - 1  # first grid interval with a bad integral
         row = int(np.clip(np.searchsorted(tx, grid[i], side="right"), 1, tx.size))
         where = where() if callable(where) else where
@@ -338,9 +343,11 @@ def rigid_body_basis(x: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarr
     W : ndarray, shape (p, 2)
         M R (R^T M R)^{-1} [1, 1/m].
     """
-    d = x - (m @ x) / m.sum()
-    R = np.stack([np.ones_like(x), d], axis=1)
-    W = np.stack([m / m.sum(), m * d / (m @ d**2)], axis=1)
+    total = m.sum()
+    R, W = np.ones((x.size, 2)), np.empty((x.size, 2))
+    R[:, 1] = d = x - (m @ x) / total
+    W[:, 0] = m / total
+    W[:, 1] = m * d / (m @ d**2)
     return R, W
 
 
