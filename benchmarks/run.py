@@ -490,37 +490,43 @@ def bench_modes(log) -> dict:
     return out
 
 
-PROFILE_PARTS = [  # (label, file suffix, function) of free_free_modes(all modes)
-    ("_eig_dense: assemble H and eigh", "vibration.py", "_eig_dense"),
-    ("  of which sigma() (influence.py)", "influence.py", "sigma"),
-    ("  of which scipy.linalg.eigh (evd)", "_decomp.py", "eigh"),
-    ("sigma_dot(F) for theta_0", "influence.py", "sigma_dot"),
-    ("rho_dot(F) for the slopes", "influence.py", "rho_dot"),
-    ("bending moments (fwd sums)", "vibration.py", "fwd"),
-    ("normalise_modes", "vibration.py", "normalise_modes"),
+PROFILE_PARTS = [  # (label, file suffix, function, own time only) of all modes
+    # f2py's LAPACK wrappers are not seen by cProfile: dsyevd's time is in the
+    # own time of the function that calls it
+    ("condensed stiffness K_c", "vibration.py", "_stiffness_matrix", 0),
+    ("_split_modes' own time: dsyevd of K_c", "vibration.py", "_split_modes", 1),
+    ("slopes, moments, bounds", "vibration.py", "_split_candidates", 0),
+    ("  of which their recovery", "fem.py", "recover", 0),
+    ("the lower modes (Lanczos, flexibility)", "vibration.py", "_flexibility_modes", 0),
+    ("each mode from the better form", "vibration.py", "_keep_better", 0),
+    ("SI units", "vibration.py", "_physical", 0),
 ]
 
 
 def profile_all_modes(vehicle: lvlib.Vehicle) -> tuple[float, list]:
-    """Where the time of free_free_modes(all modes, eigh) goes (one cProfile run)."""
+    """Where the time of free_free_modes(all modes) goes (one cProfile run, the
+    default options, as timed)."""
     p = vehicle.n_stations
     prof = cProfile.Profile()
-    prof.enable()
-    lvlib.free_free_modes(vehicle, p - 2, eigensolver="eigh")
-    prof.disable()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", lvlib.AccuracyWarning)
+        prof.enable()
+        lvlib.free_free_modes(vehicle, p - 2)
+        prof.disable()
     stats = pstats.Stats(prof).stats
     total = next(
         ct for (f, _, fn), (_, _, _, ct, _) in stats.items() if fn == "free_free_modes"
     )
     parts = []
-    for label, suffix, name in PROFILE_PARTS:
-        ct = sum(
-            ct
-            for (f, _, fn), (_, _, _, ct, _) in stats.items()
+    for label, suffix, name, own in PROFILE_PARTS:
+        t = sum(
+            tt if own else ct
+            for (f, _, fn), (_, _, tt, ct, _) in stats.items()
             if fn == name and f.endswith(suffix)
         )
-        parts.append((label, ct))
-    top = [ct for label, ct in parts if not label.startswith(" ")]
+        parts.append((label, t))
+    # the top-level parts: _split_modes' children and own time
+    top = [t for label, t in parts if not label.startswith(" ")]
     parts.append(("rest", total - sum(top)))
     return total, parts
 
