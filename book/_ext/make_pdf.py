@@ -28,6 +28,7 @@ import itertools
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -188,38 +189,55 @@ def chromium() -> Iterator[Tab]:
     exe = exe or "/usr/bin/chromium"
     if not (Path(exe).is_file() and os.access(exe, os.X_OK)):
         sys.exit(f"make pdf: no browser at {exe} (apt-get install chromium)")
-    with tempfile.TemporaryDirectory(prefix="lvlib-pdf-") as profile:
-        proc = subprocess.Popen(
-            [exe, *FLAGS, f"--user-data-dir={profile}", "about:blank"],
-            stdin=subprocess.DEVNULL,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-        )
-        tab = None
+    # Chromium's helper processes may still write to the profile after the
+    # browser process has exited: the whole process group is stopped, and the
+    # profile removed once nothing writes to it any more
+    profile = tempfile.mkdtemp(prefix="lvlib-pdf-")
+    proc = subprocess.Popen(
+        [exe, *FLAGS, f"--user-data-dir={profile}", "about:blank"],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+    tab = None
+    try:
+        port_file = Path(profile) / "DevToolsActivePort"
+        deadline = time.monotonic() + 30
+        while not (port_file.is_file() and port_file.read_text().strip()):
+            if proc.poll() is not None or time.monotonic() > deadline:
+                sys.exit(f"make pdf: {exe} did not start")
+            time.sleep(0.1)
+        port = int(port_file.read_text().split()[0])
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list") as r:
+            targets = json.load(r)
+        page = next(t for t in targets if t["type"] == "page")
+        tab = Tab(page["webSocketDebuggerUrl"])
+        tab.call("Page.enable")
+        tab.call("Network.enable")
+        yield tab
+    finally:
+        if tab is not None:
+            tab.close()
+        _stop_group(proc)
+        for _ in range(100):
+            shutil.rmtree(profile, ignore_errors=True)
+            if not os.path.exists(profile):
+                break
+            time.sleep(0.1)
+
+
+def _stop_group(proc: subprocess.Popen) -> None:
+    """Terminate a process and every process of its group, then reap it."""
+    for sig, wait in ((signal.SIGTERM, 10), (signal.SIGKILL, None)):
         try:
-            port_file = Path(profile) / "DevToolsActivePort"
-            deadline = time.monotonic() + 30
-            while not (port_file.is_file() and port_file.read_text().strip()):
-                if proc.poll() is not None or time.monotonic() > deadline:
-                    sys.exit(f"make pdf: {exe} did not start")
-                time.sleep(0.1)
-            port = int(port_file.read_text().split()[0])
-            with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list") as r:
-                targets = json.load(r)
-            page = next(t for t in targets if t["type"] == "page")
-            tab = Tab(page["webSocketDebuggerUrl"])
-            tab.call("Page.enable")
-            tab.call("Network.enable")
-            yield tab
-        finally:
-            if tab is not None:
-                tab.close()
-            proc.terminate()
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:  # the group has already gone
+            pass
+        try:
+            proc.wait(timeout=wait)
+        except subprocess.TimeoutExpired:
+            continue
 
 
 def print_page(tab: Tab, url: str) -> tuple[str, bytes]:
