@@ -61,13 +61,16 @@ from numpy.typing import ArrayLike
 
 from .aeroelastic import Divergence, StaticMargin
 from .vehicle import (
+    _TYPED,
     SOURCE_KINDS,
     Vehicle,
     VehicleDataError,
+    _as_typed,
     _flight_extended,
     _number,
     _read_csv,
     _rename_columns,
+    _typed_position,
 )
 from .vibration import Modes
 
@@ -365,6 +368,8 @@ def _validate(v: DistributedVehicle) -> None:
         ("k1", lambda a: a >= 0),
         ("k2", lambda a: a > 0),
     )
+    P, J = "properties.csv", "joints.csv"
+    at = _typed_position
     for name, rule in checks:
         a = getattr(v, name)
         if a is None:
@@ -380,19 +385,20 @@ def _validate(v: DistributedVehicle) -> None:
                 what = ">= 0" if name not in ("ei", "k2") else "> 0"
                 raise VehicleDataError(
                     f"{pf}, row {bad[0] + 1}, column {name}: must be {what} "
-                    f"(got {a[bad[0]]:g})"
+                    f"(got {_as_typed(P, name, bad[0], a[bad[0]])})"
                 )
     d = np.diff(v.x)
     bad = np.flatnonzero(d < 0)
     if bad.size:
         raise VehicleDataError(
             f"{pf}, row {bad[0] + 2}, column x: x must be non-decreasing "
-            f"({v.x[bad[0] + 1]:g} after {v.x[bad[0]]:g})"
+            f"({at(P, bad[0] + 1, v.x[bad[0] + 1])} after {at(P, bad[0], v.x[bad[0]])})"
         )
     bad = np.flatnonzero((d[:-1] == 0) & (d[1:] == 0))
     if bad.size:
         raise VehicleDataError(
-            f"{pf}, row {bad[0] + 3}, column x: x = {v.x[bad[0]]:g} appears three "
+            f"{pf}, row {bad[0] + 3}, column x: x = {at(P, bad[0], v.x[bad[0]])} "
+            "appears three "
             "times; a step has two rows (its aft and forward sides)"
         )
     if not v.length > 0:
@@ -401,7 +407,8 @@ def _validate(v: DistributedVehicle) -> None:
         bad = np.flatnonzero(~np.isfinite(1.0 / (v.k2 * v.ei)))
     if bad.size:
         raise VehicleDataError(
-            f"{pf}, row {bad[0] + 1}, column ei: EI = {v.ei[bad[0]]:g} is too small "
+            f"{pf}, row {bad[0] + 1}, column ei: "
+            f"EI = {_as_typed(P, 'ei', bad[0], v.ei[bad[0]])} is too small "
             "for double precision"
         )
     if v.joint_x.size != v.joint_kappa.size:
@@ -415,14 +422,15 @@ def _validate(v: DistributedVehicle) -> None:
     bad = np.flatnonzero((v.joint_x < v.x[0]) | (v.joint_x > v.x[-1]))
     if bad.size:
         raise VehicleDataError(
-            f"{jf}, row {bad[0] + 1}, column x: joint at {v.joint_x[bad[0]]:g} m is "
-            f"outside the vehicle ({v.x[0]:g} to {v.x[-1]:g} m)"
+            f"{jf}, row {bad[0] + 1}, column x: joint at "
+            f"{at(J, bad[0], v.joint_x[bad[0]])} is outside the vehicle "
+            f"({at(P, 0, v.x[0])} to {at(P, -1, v.x[-1])})"
         )
     bad = np.flatnonzero(v.joint_kappa < 0)
     if bad.size:
         raise VehicleDataError(
             f"{jf}, row {bad[0] + 1}, column kappa: kappa must be >= 0 "
-            f"(got {v.joint_kappa[bad[0]]:g})"
+            f"(got {_as_typed(J, 'kappa', bad[0], v.joint_kappa[bad[0]])})"
         )
     if v.joint_labels is not None and len(v.joint_labels) != v.joint_x.size:
         raise VehicleDataError(f"{jf}: {len(v.joint_labels)} labels for joints")
@@ -509,8 +517,11 @@ def load_distributed(
     props = _read_csv(folder / "properties.csv")
     joints = _read_csv(folder / "joints.csv", required=False)
     headers = {"properties.csv": props["_headers"]}
+    typed = {"properties.csv": props["_typed"]}
     if joints is not None:
         headers["joints.csv"] = joints["_headers"]
+        typed["joints.csv"] = joints["_typed"]
+    token = _TYPED.set(typed)  # messages quote values as typed
     try:
         return DistributedVehicle(
             name=name,
@@ -533,6 +544,8 @@ def load_distributed(
         )
     except VehicleDataError as e:
         raise _rename_columns(e, headers) from None
+    finally:
+        _TYPED.reset(token)
 
 
 def scale_lift(

@@ -192,6 +192,21 @@ def _fmt(value: float) -> str:
 _TYPED: ContextVar[dict | None] = ContextVar("_TYPED", default=None)
 
 
+def _as_typed(fname: str, q: str, i: int, value: float) -> str:
+    """Value i of quantity q as typed in fname while a folder is being loaded
+    (else, for a vehicle built in code, the exact SI value)."""
+    typed = _TYPED.get() or {}
+    strings = typed.get(fname, {}).get(q, (None, None))[1]
+    return _fmt(value) if strings is None else _cut(strings[i])
+
+
+def _typed_position(fname: str, i: int, value: float) -> str:
+    """Position i as typed, with its unit: '50 in', '22.8000001 m'."""
+    typed = _TYPED.get() or {}
+    header = typed.get(fname, {}).get("x", ("x_m",))[0]
+    return f"{_as_typed(fname, 'x', i, value)} {header.split('_', 1)[1]}"
+
+
 class VehicleDataError(ValueError):
     """Bad vehicle data.
 
@@ -389,17 +404,7 @@ class Vehicle:
 def _validate(v: Vehicle) -> None:
     """Check a vehicle's arrays; raise VehicleDataError naming file/row/column."""
     st, sf, jf = (v._where(f) for f in ("stations.csv", "stiffness.csv", "joints.csv"))
-    typed = _TYPED.get() or {}
-
-    def as_typed(fname: str, q: str, i: int, value: float) -> str:
-        """Value i of quantity q as typed in fname (exact SI if built in code)."""
-        strings = typed.get(fname, {}).get(q, (None, None))[1]
-        return _fmt(value) if strings is None else _cut(strings[i])
-
-    def at(fname: str, i: int, value: float) -> str:
-        """Position i as typed, with its unit: '50 in', '22.8000001 m'."""
-        header = typed.get(fname, {}).get("x", ("x_m",))[0]
-        return f"{as_typed(fname, 'x', i, value)} {header.split('_', 1)[1]}"
+    as_typed, at = _as_typed, _typed_position
 
     p = v.x.size
     if p < 3:

@@ -386,7 +386,7 @@ def test_k1_and_k2_are_folded_in(tmp_path):
         (
             DPROPS_SI.replace("1,4,5e5,0,0,0.3", "1,4,5e5,0,0,0.3\n1,4,5e5,0,0,0.3"),
             None,
-            r"properties.csv, row 4, column x_m: x = 1 appears three times",
+            r"properties.csv, row 4, column x_m: x = 1 m appears three times",
         ),
         (
             DPROPS_SI.replace("1,4,5e5", "1,4,-5e5"),
@@ -407,6 +407,12 @@ def test_k1_and_k2_are_folded_in(tmp_path):
             DPROPS_SI,
             {"joints.csv": "x_m,kappa_rad_per_Nm\n9,1e-6\n"},
             r"joints.csv, row 1, column x_m: joint at 9 m is outside",
+        ),
+        (  # values quoted as typed, each in its own file's unit
+            DPROPS_SI,
+            {"joints.csv": "x_in,kappa_rad_per_inlb\n400.0,1e-6\n"},
+            r"joints.csv, row 1, column x_in: joint at 400.0 in is outside the "
+            r"vehicle \(0 m to 4 m\)",
         ),
     ],
 )
