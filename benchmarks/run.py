@@ -872,6 +872,28 @@ def stability_section(stab) -> list[str]:
             + ", ".join(f"{k} {fmt_t(med(ts))}" for k, ts in t.items())
             + f"; stacked calls (count, shape): {d['shapes']}"
         )
+    small = stab.get("small_modes") or {}
+    if small:
+        L.append(
+            "\nPaper-scale all modes (benchmarks/small_modes.py), medians per "
+            "call: the whole call, the bare `scipy.linalg.eigh` it is compared "
+            "with, and each stage of the call timed alone (nested: the fourth "
+            "contains the third, which contains the first):\n"
+        )
+        ps = list(small)
+        L.append("| | " + " | ".join(f"p = {p}" for p in ps) + " |")
+        L.append("|---" * (len(ps) + 1) + "|")
+        rows = {"lvlib.free_free_modes(v, p - 2)": "lvlib_s", "bare eigh": "eigh_s"}
+        for label, key in rows.items():
+            L.append(
+                f"| {label} | " + " | ".join(fmt_t(small[p][key]) for p in ps) + " |"
+            )
+        for name in small[ps[0]]["parts"]:
+            L.append(
+                f"| {name} | "
+                + " | ".join(fmt_t(small[p]["parts"][name]) for p in ps)
+                + " |"
+            )
     L.append("")
     return L
 

@@ -26,8 +26,15 @@ except ImportError:  # not installed: use the checkout this file lives in
     sys.path.insert(0, str(ROOT))
     import lvlib
 
+from scipy.linalg.lapack import dsyevd  # noqa: E402
+
 from lvlib.influence import rigid_body_basis  # noqa: E402
-from lvlib.vibration import _eig_dense, _scaled  # noqa: E402
+from lvlib.vibration import (  # noqa: E402
+    _eig_dense,
+    _flexibility_modes,
+    _physical,
+    _scaled,
+)
 
 
 def _vehicle(p: int) -> lvlib.Vehicle:
@@ -65,6 +72,25 @@ def _per_call(f, n: int) -> float:
     return (time.perf_counter() - t0) / n
 
 
+def _parts(v: lvlib.Vehicle, H: np.ndarray) -> dict:
+    """The stages of one all-modes call as separate callables (same inputs
+    as the call makes), to show where its time goes."""
+    p = v.n_stations
+    sc = _scaled(v)
+    R, W = rigid_body_basis(sc.ic.x, sc.m)
+    res = _flexibility_modes(v, sc, R, W, p - 2, _eig_dense)
+    Hf = np.asfortranarray(H)
+    return {
+        "the LAPACK call (dsyevd on H)": lambda: dsyevd(Hf, compute_v=1, lower=0),
+        "nondimensional model (influence integrals)": lambda: _scaled(v),
+        "assembly of H and dsyevd": lambda: _eig_dense(sc.ic, sc.m, R, W, p - 2),
+        "modes with slopes, moments, estimates": lambda: _flexibility_modes(
+            v, sc, R, W, p - 2, _eig_dense
+        ),
+        "SI units and the Modes object": lambda: _physical(v, sc, *res[:4]),
+    }
+
+
 def bench_small_modes(
     ps: tuple[int, ...] = (22, 30, 40), rounds: int = 15, calls: int = 200
 ) -> dict[int, dict[str, float]]:
@@ -90,6 +116,13 @@ def bench_small_modes(
         ratio = np.median(np.array(times["lvlib_s"]) / np.array(times["eigh_s"]))
         out[p] = {k: float(np.median(t)) for k, t in times.items()}
         out[p]["ratio"] = float(ratio)
+        # where the time goes: each stage alone, medians over rounds
+        parts = _parts(v, H)
+        pt = {k: [] for k in parts}
+        for _ in range(max(3, rounds // 3)):
+            for name, f in parts.items():
+                pt[name].append(_per_call(f, calls))
+        out[p]["parts"] = {k: float(np.median(t)) for k, t in pt.items()}
     return out
 
 
@@ -99,3 +132,5 @@ if __name__ == "__main__":
             f"p = {p}: all modes {r['lvlib_s'] * 1e6:.0f} us, bare eigh "
             f"{r['eigh_s'] * 1e6:.0f} us, ratio {r['ratio']:.2f}"
         )
+        for name, t in r["parts"].items():
+            print(f"    {name:44s} {t * 1e6:6.0f} us")
