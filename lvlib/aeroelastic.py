@@ -40,6 +40,7 @@ It equals the rigid margin :math:`x_{cg} - x_{cp}` at q = 0 and vanishes at
 
 from __future__ import annotations
 
+import functools
 import warnings
 from dataclasses import dataclass
 
@@ -48,6 +49,7 @@ import pandas as pd
 import scipy.linalg
 import scipy.sparse.linalg
 from numpy.typing import ArrayLike
+from scipy.linalg.lapack import dgeev
 
 from .influence import influence_coefficients, rigid_body_basis
 from .vehicle import Vehicle, VehicleDataError
@@ -226,19 +228,54 @@ class _Aero:
                 "C_N_alpha S column (cna_s_m2)"
             )
         self.vehicle = vehicle
-        self.ic = ic = influence_coefficients(vehicle)
-        self.x = ic.x  # relative to station 0
+        self.ic = influence_coefficients(vehicle)
+        self.x = self.ic.x  # relative to station 0
         self.m = vehicle.mass
-        self.M = self.m.sum()
-        self.x_cg = (self.m @ self.x) / self.M
-        self.R, self.W = rigid_body_basis(self.x, self.m)
+        self.M = float(self.m.sum())
+        self.x_cg = float(self.m @ self.x) / self.M
         # the lifting stations S (C_r != 0)
         lift = vehicle.cna_s != 0
         lift[0] = True  # C_0 may be overridden
         self.S = np.flatnonzero(lift)
-        self._rho_m = None  # rho @ (m / M), computed when first needed
-        self._rho_rows = None  # rho[S, :] for the dense path
-        self._rho_W = None  # rho @ W (flexible margin)
+
+    # C-independent quantities, formed when a path first needs them (an _Aero
+    # lives for one call or one sweep of one immutable vehicle)
+    @functools.cached_property
+    def R(self) -> np.ndarray:
+        """Rigid-body modes [1, x - x_cg], shape (p, 2) (flexible margin)."""
+        return rigid_body_basis(self.x, self.m)[0]
+
+    @functools.cached_property
+    def W(self) -> np.ndarray:
+        """M R (R^T M R)^-1, shape (p, 2) (flexible margin)."""
+        return rigid_body_basis(self.x, self.m)[1]
+
+    @functools.cached_property
+    def rho_m(self) -> np.ndarray:
+        """rho @ (m / M) (matrix-free divergence)."""
+        return self.ic.rho_dot(self.m / self.M)
+
+    @functools.cached_property
+    def rho_W(self) -> np.ndarray:
+        """rho @ W (matrix-free flexible margin)."""
+        return self.ic.rho_dot(self.W)
+
+    @functools.cached_property
+    def rho_rows(self) -> np.ndarray:
+        """rho[S, :] from the closed forms of lvlib.influence (dense paths).
+
+        The flexure part nu[r, n] is x_n eta_r - mu_r for r <= n and
+        x_n eta_n - mu_n for r > n: x_n eta_k - mu_k with k = min(r, n).
+        Row and column 0 come out zero (the clamp): eta_0 = mu_0 = 0, and no
+        joint lies aft of station 0.
+        """
+        ic, x, S = self.ic, self.x, self.S
+        k = np.minimum.outer(S, np.arange(x.size))
+        r = x * ic.eta[k] - ic.mu[k]
+        if ic.joint_c.size:
+            arms = np.maximum(x[:, None] - ic.joint_c, 0.0)  # (p, J)
+            r += ((x[S, None] > ic.joint_c) * ic.joint_kappa) @ arms.T
+        return r
 
     # -- checks ------------------------------------------------------------------
     def _where(self, c0: float | None) -> str:
@@ -274,41 +311,21 @@ class _Aero:
             )
         return c
 
-    def check_not_neutral(self, c: np.ndarray) -> None:
-        """Refuse x_cp = x_cg up to round-off relative to the length."""
-        c0 = None if c[0] == self.vehicle.cna_s[0] else c[0]
+    def check_not_neutral(self, c: np.ndarray) -> float:
+        """The rigid margin x_cg - x_cp [m]; refuse x_cp = x_cg up to round-off
+        relative to the length."""
         arm = self.x_cg - self.x_cp(c)
         if abs(arm) <= _NEUTRAL_TOL * self.x[-1]:
+            c0 = None if c[0] == self.vehicle.cna_s[0] else c[0]
             raise ValueError(
                 f"{self._where(c0)}: centre of pressure at the centre of gravity "
                 f"(x_cg - x_cp = {arm:.3g} m, neutral rigid stability); divergence "
                 "is undefined"
             )
+        return arm
 
     def x_cp(self, c: np.ndarray) -> float:
-        return (self.x @ c) / c.sum()
-
-    def rho_block(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-        """rho[rows][:, cols] from the closed forms, O(len(rows) len(cols))."""
-        ic = self.ic
-        x = self.x
-        B = x[cols] * ic.eta[cols] - ic.mu[cols]
-        up = ic.eta[rows, None] * x[None, cols] - ic.mu[rows, None]
-        r = np.where(rows[:, None] <= cols[None, :], up, B[None, :])
-        if ic.joint_c.size:
-            d = x[cols, None] - ic.joint_c[None, :]
-            arms = np.where(d > 0, d, 0.0)
-            aft = (x[rows, None] > ic.joint_c[None, :]) * ic.joint_kappa
-            r += aft @ arms.T
-        r[rows == 0] = 0.0  # the clamp
-        r[:, cols == 0] = 0.0
-        return r
-
-    def rho_rows(self) -> np.ndarray:
-        """rho[S, :] (dense path; C-independent, kept for a sweep)."""
-        if self._rho_rows is None:
-            self._rho_rows = self.rho_block(self.S, np.arange(self.x.size))
-        return self._rho_rows
+        return float(self.x @ c) / float(c.sum())
 
     def rho_operator(self):
         """f -> rho @ f for one load vector in O(p (J + 1)), with the joint
@@ -332,11 +349,6 @@ class _Aero:
 
         return apply
 
-    def rho_m(self) -> np.ndarray:
-        if self._rho_m is None:
-            self._rho_m = self.ic.rho_dot(self.m / self.M)
-        return self._rho_m
-
     # -- divergence ----------------------------------------------------------------
     def trim_vectors(self, c: np.ndarray):
         """w1, w2 and C / Cbar of E (station 0 set to zero: E acts on 1 ... p-1)."""
@@ -352,35 +364,40 @@ class _Aero:
     def q_div(self, c: np.ndarray) -> float | None:
         """Divergence dynamic pressure [Pa]: 1 / the largest positive real
         eigenvalue of diag(C_S) (rho E)_SS over the lifting stations S >= 1."""
-        self.check_not_neutral(c)
+        arm = self.check_not_neutral(c)
         S = self.S[1:]
-        if S.size == 0 or not c[S].any():
+        cS = c[S]
+        if not cS.any():
             return None  # no lift off the clamp: A = 0
         if not _dense(S.size):
             return self._q_div_arnoldi(c, S, *self.trim_vectors(c)[:2])
         # E diag(C) rho -> diag(C_S) (rho E)_SS: rho_SS plus the two rank-one
-        # terms (rho m / M) w1^T and (rho C / Cbar) w2^T in one product
-        total = c.sum()
-        x_cp = (self.x @ c) / total
-        arm = self.x_cg - x_cp
+        # terms (rho m / M) w1^T and (rho C / Cbar) w2^T
         xS = self.x[S]
-        rows = self.rho_rows()[1:]  # rho[S, :] (column 0, the clamp, is zero)
+        rows = self.rho_rows[1:]  # rho[S, :]
         with np.errstate(all="ignore"):
-            u = rows @ np.stack([self.m / self.M, c / total], axis=1)
-            w = np.stack([(x_cp - xS) / arm, (xS - self.x_cg) / arm])
-            K = rows[:, S] + u @ w
-            K *= c[S, None]
-            try:
-                lam = np.linalg.eigvals(K)  # refuses infs and NaNs
-            except np.linalg.LinAlgError:
-                raise ValueError(self._overflow(c, "the divergence matrix")) from None
-        return _largest_positive_real(lam)
+            w1 = (self.x_cg - arm - xS) / arm  # (x_cp - x) / (x_cg - x_cp)
+            w2 = (xS - self.x_cg) / arm
+            u1 = rows @ self.m / self.M
+            u2 = rows @ c / c.sum()
+            K = rows[:, S] + u1[:, None] * w1 + u2[:, None] * w2
+            K *= cS[:, None]
+        if not np.isfinite(K).all():
+            raise ValueError(self._overflow(c, "the divergence matrix"))
+        # LAPACK directly: numpy.linalg.eigvals costs 4 x dgeev at this size
+        re, im, _, _, info = dgeev(K, compute_vl=0, compute_vr=0, overwrite_a=1)
+        if info != 0:
+            raise ValueError(
+                f"{self._where(c[0])}: the eigenvalues of the divergence matrix did "
+                f"not converge (LAPACK dgeev info = {info})"
+            )
+        return _largest_positive_real(re, im)
 
     def _q_div_arnoldi(self, c, S, w1, w2) -> float | None:
         p = self.x.size
         cS = c[S]
         ic = self.ic
-        rho_m = self.rho_m()
+        rho_m = self.rho_m
         rho_c = ic.rho_dot(c / c.sum() * (np.arange(p) > 0))
         rho = self.rho_operator()
         if not np.isfinite(cS).all() or not np.isfinite(rho_c).all():
@@ -409,7 +426,7 @@ class _Aero:
             scale = mag.max()
             if scale == 0:
                 return None
-            qd = _largest_positive_real(lam, scale)
+            qd = _largest_positive_real(lam.real, lam.imag, scale)
             # the k of largest magnitude hold a positive real eigenvalue: none
             # outside them can be larger.  Without one, settled once the
             # smallest of them is below the threshold of 'positive'.
@@ -446,7 +463,7 @@ class _Aero:
         cS = c[S]
         with np.errstate(all="ignore"):
             if _dense(S.size):
-                rows = self.rho_rows()
+                rows = self.rho_rows
                 K = rows[:, S] - (rows @ self.W) @ R_S.T
                 K *= -q * cS[:, None]
                 K[np.diag_indices_from(K)] += 1.0
@@ -454,9 +471,7 @@ class _Aero:
                     raise ValueError(self._overflow(c, "the flexible-margin matrix", q))
                 g = self._solve_margin(K, -cS, c, q)
             else:
-                if self._rho_W is None:
-                    self._rho_W = self.ic.rho_dot(self.W)
-                g = self._margin_gmres(c, q, S, self._rho_W[S], R_S, cS)
+                g = self._margin_gmres(c, q, S, self.rho_W[S], R_S, cS)
             total = g.sum()
             xm = self.x_cg - (self.x[S] @ g) / total
         if not np.isfinite(xm):
@@ -554,7 +569,8 @@ class _Aero:
             + np.outer(c[s] / c.sum(), w2[s])
         )
         A = E @ (c[s, None] * self.ic.rho()[s, s])
-        return _largest_positive_real(np.linalg.eigvals(A))
+        lam = np.linalg.eigvals(A)
+        return _largest_positive_real(lam.real, lam.imag)
 
     def flexible_margin_dense(self, c: np.ndarray, q: float) -> float:
         """Flexible margin from the full p x p system (cross-check)."""
@@ -575,19 +591,22 @@ def _dense(n: int) -> bool:
     return n <= max(DENSE_MAX_LIFTING, 40)
 
 
-def _largest_positive_real(lam: np.ndarray, scale: float | None = None) -> float | None:
-    """1 / the largest positive real eigenvalue, or None.
+def _largest_positive_real(
+    re: np.ndarray, im: np.ndarray, scale: float | None = None
+) -> float | None:
+    """1 / the largest positive real eigenvalue re + i im, or None.
 
     An eigenvalue counts as real when |Im| <= _IMAG_TOL |lambda| and as
     positive when Re > _ZERO_TOL ``scale`` (default: the largest magnitude).
     """
+    mag = np.hypot(re, im)
     if scale is None:
-        scale = np.abs(lam).max(initial=0.0)
+        scale = mag.max(initial=0.0)
     if scale == 0:
         return None
-    real = np.abs(lam.imag) <= _IMAG_TOL * np.abs(lam)
-    pos = lam.real[real & (lam.real > _ZERO_TOL * scale)]
-    return None if pos.size == 0 else float(1.0 / pos.max())
+    ok = (np.abs(im) <= _IMAG_TOL * mag) & (re > _ZERO_TOL * scale)
+    top = re.max(where=ok, initial=0.0)
+    return None if top == 0 else 1.0 / float(top)
 
 
 def _check_q(q: float | None, name: str = "q") -> float | None:
