@@ -94,8 +94,10 @@ def refine_stations(vehicle: Vehicle, n: int) -> Vehicle:
 
 # -- batched design studies --------------------------------------------------------
 
-#: Default memory budget of one chunk of stacked matrices [bytes].
-CHUNK_BYTES = 16 * 2**20
+#: Default memory budget of one chunk of stacked matrices [bytes]: the
+#: matrices of a chunk then fit in a 2 MB L2 cache (about 2.5 x faster than 16 MB
+#: chunks for 22 x 22 matrices on the 2-core machine of benchmarks/).
+CHUNK_BYTES = 4 * 2**20
 
 
 def stiffness_segments(vehicle: Vehicle) -> int:
@@ -225,8 +227,8 @@ def batch_study(
         Compute divergence and margins (default: when the vehicle has
         C_N_alpha S).
     chunk_bytes : int, optional
-        Memory budget of one chunk of stacked matrices [bytes] (default 16 MB:
-        small enough to stay near the caches, large enough that the Python
+        Memory budget of one chunk of stacked matrices [bytes] (default 4 MB:
+        small enough to stay in the caches, large enough that the Python
         overhead per chunk does not count).
 
     Returns
@@ -318,10 +320,17 @@ class _Study:
 
     Influence coefficients are split into the flexure part (from the
     stiffness integrals: the same for every sample unless EI factors are
-    given) and the joint part, sum_j kappa_j (arms of joint j) products: a
-    rank-J term per sample.  Every stacked matrix is then the flexure part
-    plus one stacked product of thin factors, so that the per-sample work
-    outside LAPACK is a few passes over each matrix.
+    given) and the joint part sum_j kappa_j (arms of joint j) products.
+    Every stacked matrix is then affine in the joint flexibilities,
+
+        base + left diag(kappa) right,
+
+    with base, left and right formed from the masses, C_N_alpha S and the
+    flexure part.  Per-sample inputs carry a leading axis of length N (the
+    chunk) and shared ones of length 1, so that what the samples share is
+    formed once: in a study of joint flexibilities alone, base, left and
+    right are the same for every sample and each chunk's matrices cost one
+    matrix product (BLAS) and one addition outside LAPACK.
     """
 
     def __init__(self, vehicle: Vehicle, n_modes: int, aero: _Aero | None):
@@ -332,8 +341,7 @@ class _Study:
         self.x = x = ic.x
         p = x.size
         self.G = _segment_integrals(vehicle)  # (3, nseg, p)
-        d = x[:, None] - ic.joint_c[None, :]
-        self.arms = np.where(d > 0, d, 0.0)  # (p, J)
+        self.arms = np.maximum(x[:, None] - ic.joint_c, 0.0)  # (p, J)
         self.kappa = ic.joint_kappa
         i = np.arange(p)
         self.lo = np.minimum.outer(i, i)
@@ -342,11 +350,12 @@ class _Study:
         self.modes_size = 6 * p * p if n_modes else 0
         self.stability_size = 0
         if n_modes:
-            self.sigma0 = self.sigma_flex(beta - x * mu, x * eta - mu)
+            self.sigma0 = self.sigma_flex(beta - x * mu, x * eta - mu)[None]
+            self.H0 = None  # projected flexure of the nominal masses (when used)
         if aero is not None:
             S = self.S = aero.S
-            self.aft = (x[S, None] > ic.joint_c[None, :]).astype(float)  # (n, J)
-            self.rows0 = self.rho_flex(eta, mu)
+            self.aft = (x[S, None] > ic.joint_c[None, :]).astype(float)  # (nS, J)
+            self.rows0 = self.rho_flex(eta, mu)[None]
             self.stability_size = 3 * S.size * p + 6 * S.size**2
         self.bad_modes: list[int] = []
         self.bad_margin: list[int] = []
@@ -359,7 +368,7 @@ class _Study:
         return S
 
     def rho_flex(self, eta, mu):
-        """Flexure rho[S, :] (rho_block of lvlib.aeroelastic without joints)."""
+        """Flexure rho[S, :] (rho_rows of lvlib.aeroelastic without joints)."""
         x, S = self.x, self.S
         B = x * eta - mu
         up = eta[..., S, None] * x - mu[..., S, None]
@@ -376,16 +385,13 @@ class _Study:
     def run(self, start, n, kappa_factor, ei_factor, mass, mass_factor, cna_s0, q):
         x = self.x
         flex = None if ei_factor is None else self.integrals(ei_factor)
-        kap = self.kappa if kappa_factor is None else self.kappa * kappa_factor
-        kap = np.broadcast_to(kap, (n, self.kappa.size))
-        m = self.vehicle.mass if mass is None else mass
-        M = m.sum(axis=-1)
+        kap = self.kappa[None] if kappa_factor is None else self.kappa * kappa_factor
+        m = self.vehicle.mass[None] if mass is None else mass  # (1 or n, p)
+        M = m.sum(axis=1)
         x_cg = (m @ x) / M
-        d = x - x_cg[..., None]
+        d = x - x_cg[:, None]
         R = np.stack([np.ones_like(d), d], axis=-1)  # (.., p, 2)
-        W = np.stack(
-            [m / M[..., None], m * d / (m * d * d).sum(-1)[..., None]], axis=-1
-        )
+        W = np.stack([m / M[:, None], m * d / (m * d * d).sum(1)[:, None]], axis=-1)
         out = {}
         if self.n_modes:
             out.update(self.modes(start, n, flex, kap, m, R, W))
@@ -394,36 +400,22 @@ class _Study:
         return out
 
     def modes(self, start, n, flex, kap, m, R, W):
-        """H = D (sigma + R b^T + b R^T) D of lvlib.vibration for each sample
-        (D = diag(m)^1/2, b = R C / 2 - sigma W, C = W^T sigma W), with the
-        joint and rank-4 terms in one stacked product of thin factors."""
-        x = self.x
-        if flex is None:
-            sigma = self.sigma0
-        else:
-            eta, mu, beta = flex
-            sigma = self.sigma_flex(beta - x * mu, x * eta - mu)
-        kd = self.arms * kap[:, None, :]  # (n, p, J)
-        Bm = sigma @ W + kd @ (self.arms.T @ W)  # sigma W, (n, p, 2)
-        C = _transposed(W) @ Bm
-        b = 0.5 * R @ C - Bm
-        # H = D (sigma + arms kappa arms^T + R b^T + b R^T) D, the thin factors
-        # filled in place (cheaper than concatenating broadcast pieces)
-        sq = np.sqrt(m)[..., None]
-        J = kap.shape[1]
-        n, p = b.shape[:2]
-        sq_arms, sq_R = sq * self.arms, sq * R
-        left = np.empty((n, p, J + 4))
-        left[..., :J] = sq_arms * kap[:, None, :]
-        left[..., J : J + 2] = sq_R
-        left[..., J + 2 :] = sq * b
-        right = np.empty((n, J + 4, p))  # already transposed for the product
-        right[:, :J] = _transposed(sq_arms)
-        right[:, J : J + 2] = _transposed(left[..., J + 2 :])
-        right[:, J + 2 :] = _transposed(sq_R)
-        H = left @ right
-        H += (sq * sigma) * _transposed(sq)
+        """H = D Pi sigma Pi^T D of lvlib.vibration for each sample (D =
+        diag(m)^1/2, Pi = I - R W^T): the projected flexure part plus
+        A diag(kappa) A^T with A = D Pi arms."""
+        if flex is not None or m.shape[0] > 1:
+            sigma = self.sigma0 if flex is None else self.sigma_flex(
+                flex[2] - self.x * flex[1], self.x * flex[0] - flex[1]
+            )
+            base = _projected(sigma, m, R, W)
+        else:  # the nominal masses and flexure: formed once for the study
+            if self.H0 is None:
+                self.H0 = _projected(self.sigma0, m, R, W)
+            base = self.H0
+        A = np.sqrt(m)[:, :, None] * (self.arms - R @ (_transposed(W) @ self.arms))
+        H = _plus_low_rank(base, A, kap, _transposed(A))
         lam = np.linalg.eigvalsh(H)[:, ::-1][:, : self.n_modes]
+        lam = np.broadcast_to(lam, (n, self.n_modes))
         bad = ~(lam[:, -1] > 0)
         if bad.any():
             self.bad_modes += (start + np.flatnonzero(bad)).tolist()
@@ -434,15 +426,17 @@ class _Study:
     def stability(self, start, n, flex, kap, m, M, x_cg, R, W, cna_s0, q):
         aero, x = self.aero, self.x
         p = x.size
-        c = np.empty((n, p))
+        # one C_N_alpha S for the chunk when every sample has the same C_0
+        c0 = cna_s0[:1] if (cna_s0 == cna_s0[0]).all() else cna_s0
+        c = np.empty((c0.size, p))
         c[:] = aero.vehicle.cna_s
-        c[:, 0] = cna_s0
+        c[:, 0] = c0
         total = c.sum(axis=1)
         x_cp = (c @ x) / total
         arm = x_cg - x_cp
         with np.errstate(invalid="ignore"):
             bad = ~(total > _TOTAL_TOL * np.abs(c).sum(axis=1))
-            bad |= ~(np.abs(arm) > _NEUTRAL_TOL * x[-1])
+            bad = bad | ~(np.abs(arm) > _NEUTRAL_TOL * x[-1])
         if bad.any():
             s = int(np.flatnonzero(bad)[0])
             try:  # the single call's message
@@ -450,55 +444,54 @@ class _Study:
             except ValueError as e:
                 raise type(e)(f"sample {start + s}: {e}") from None
             raise ValueError(f"sample {start + s}: C_N_alpha S is unusable")
-        # rho[S, :] = flexure rows + (aft * kappa) arms^T, kept factored
+        # flexure rho[S, :] (1 or n, nS, p); the joints add aft diag(kappa) arms^T
         rows = self.rows0 if flex is None else self.rho_flex(flex[0], flex[1])
-        kl = self.aft * kap[:, None, :]  # (n, nS, J)
 
-        def rows_dot(v):  # rho[S, :] @ v for v of shape (.., p, k)
-            return rows @ v + kl @ (self.arms.T @ v)
+        def each(a):  # a per-chunk result, one value per sample
+            return np.broadcast_to(a, (n,))
 
-        out = {"cna_s0_m2": c[:, 0].copy()}
+        out = {"cna_s0_m2": cna_s0.copy()}
         out["q_Pa"] = np.full(n, np.nan) if q is None else q
-        out["q_div_Pa"] = self.q_div(rows, kl, rows_dot, c, m / M[..., None], arm)
+        out["q_div_Pa"] = each(self.q_div(rows, kap, c, m / M[:, None], x_cg, arm))
         with np.errstate(divide="ignore", invalid="ignore"):
             qd = out["q_div_Pa"]
             index = np.where(np.isnan(qd), 0.0, out["q_Pa"] / qd)
         out["q_over_q_div"] = np.where(np.isnan(out["q_Pa"]), np.nan, index)
-        out["static_margin_rigid_m"] = arm
+        out["static_margin_rigid_m"] = each(arm)
         if q is None:
             out["static_margin_flexible_m"] = np.full(n, np.nan)
         else:
-            xm = self.margin(start, rows, kl, rows_dot, c, q, x_cg, R, W)
+            xm = self.margin(start, rows, kap, c, q, x_cg, R, W)
             out["static_margin_flexible_m"] = np.where(q == 0, arm, xm)
-        out["x_cp_m"] = x_cp + aero.vehicle.x[0]
-        out["statically_stable"] = arm > 0
+        out["x_cp_m"] = each(x_cp + aero.vehicle.x[0])
+        out["statically_stable"] = each(arm > 0)
         return out
 
-    def q_div(self, rows, kl, rows_dot, c, mM, arm):
-        """Largest positive real eigenvalue of diag(C_S) (rho E)_SS, stacked."""
+    def q_div(self, rows, kap, c, mM, x_cg, arm):
+        """Largest positive real eigenvalue of diag(C_S) (rho E)_SS, stacked.
+
+        Over S1 (the lifting stations but the clamp), with f1 = m / M,
+        f2 = C / Cbar and the joint part of rho = aft diag(kappa) arms^T:
+
+            (rho E)_SS = rho_SS + (rho f1) w1^T + (rho f2) w2^T
+                       = base + aft diag(kappa) [arms_S^T + (arms^T f) w^T].
+        """
         S1 = self.S[1:]
-        n, x = c.shape[0], self.x
         if S1.size == 0 or not c[:, S1].any():
-            return np.full(n, np.nan)
-        x_cg = (mM * x).sum(axis=-1)
-        x_cp = x_cg - arm
-        w1 = (x_cp[:, None] - x[S1]) / arm[:, None]
-        w2 = (x[S1] - x_cg[..., None]) / arm[:, None]
+            return np.full(1, np.nan)
+        x = self.x
+        a = arm[:, None]
+        w1 = (x_cg[:, None] - a - x[S1]) / a  # (x_cp - x) / (x_cg - x_cp)
+        w2 = (x[S1] - x_cg[:, None]) / a
+        w = np.stack([w1, w2], axis=1)  # (.., 2, nS1)
         cn = c / c.sum(axis=1)[:, None]
         cn[:, 0] = 0.0
-        mM = np.broadcast_to(mM, c.shape)
-        u = rows_dot(np.stack([mM, cn], axis=-1))[:, 1:]  # rho (m/M), rho C/Cbar
-        left = np.concatenate([kl[:, 1:], u], axis=2)
-        right = np.concatenate(
-            [
-                np.broadcast_to(self.arms[S1], (n,) + self.arms[S1].shape),
-                np.stack([w1, w2], axis=-1),
-            ],
-            axis=2,
-        )
-        K = left @ _transposed(right)
-        K += rows[..., 1:, :][..., S1]
-        K *= c[:, S1, None]
+        f = np.stack(np.broadcast_arrays(mM, cn), axis=-1)  # (.., p, 2)
+        cS = c[:, S1, None]
+        base = rows[:, 1:, S1] + (rows[:, 1:] @ f) @ w
+        base *= cS
+        right = self.arms[S1].T + (self.arms.T @ f) @ w
+        K = _plus_low_rank(base, cS * self.aft[1:], kap, right)
         try:
             lam = np.linalg.eigvals(K)  # refuses infs and NaNs
         except np.linalg.LinAlgError:
@@ -514,28 +507,28 @@ class _Study:
         with np.errstate(divide="ignore"):
             return np.where(np.isfinite(top), 1.0 / top, np.nan)
 
-    def margin(self, start, rows, kl, rows_dot, c, q, x_cg, R, W):
-        """Flexible margins from (I - q diag(C_S)[rho_SS - (rho W)_S R_S^T]) g_S
-        = -C_S (lvlib.aeroelastic), rows equilibrated, stacked inverses."""
+    def margin(self, start, rows, kap, c, q, x_cg, R, W):
+        """Flexible margins from (I - q diag(C_S) G) g_S = -C_S with
+        G = rho_SS - (rho W)_S R_S^T (lvlib.aeroelastic), rows equilibrated,
+        stacked inverses; G = G_flexure + aft diag(kappa) [arms_S^T -
+        (arms^T W) R_S^T]."""
         S = self.S
-        n = c.shape[0]
-        R_S = np.broadcast_to(R[..., S, :], (n, S.size, 2))
-        cS = c[:, S]
-        rW = rows_dot(W)  # (n, nS, 2)
-        left = np.concatenate([kl, -rW], axis=2)
-        right = np.concatenate(
-            [np.broadcast_to(self.arms[S], (n,) + self.arms[S].shape), R_S], axis=2
-        )
-        K = left @ _transposed(right)
-        K += rows[..., S]
-        K *= (-q[:, None] * cS)[:, :, None]
+        n = q.size
+        R_S = _transposed(R[:, S])  # (.., 2, nS)
+        cS = c[:, S, None]
+        base = -cS * (rows[..., S] - (rows @ W) @ R_S)
+        right = self.arms[S].T - (self.arms.T @ W) @ R_S
+        K = _plus_low_rank(base, -cS * self.aft, kap, right)
+        K = K * q[:, None, None] if K.shape[0] < n else K.__imul__(q[:, None, None])
         i = np.arange(S.size)
         K[:, i, i] += 1.0
+        cS = cS[..., 0]
         with np.errstate(all="ignore"):
             scale = 1.0 / np.abs(K).max(axis=2)
             ok = (np.isfinite(scale) & (scale > 0)).all(axis=1)  # K finite
             K *= scale[:, :, None]
-            K[~ok] = np.eye(S.size)
+            if not ok.all():
+                K[~ok] = np.eye(S.size)
             try:
                 Kinv = np.linalg.inv(K)
             except np.linalg.LinAlgError:  # a singular sample: one at a time
@@ -566,6 +559,39 @@ class _Study:
                     f"first: {bad[:5]}",
                     stacklevel=3,
                 )
+
+
+def _projected(sigma, m, R, W):
+    """D Pi sigma Pi^T D (D = diag(m)^1/2, Pi = I - R W^T), stacked: sigma
+    plus the rank-4 terms R b^T + b R^T with b = R C / 2 - sigma W and
+    C = W^T sigma W."""
+    Bm = sigma @ W
+    b = 0.5 * R @ (_transposed(W) @ Bm) - Bm
+    H = sigma + R @ _transposed(b)
+    H += b @ _transposed(R)
+    sq = np.sqrt(m)
+    H *= sq[:, :, None]
+    H *= sq[:, None, :]
+    return H
+
+
+def _plus_low_rank(base, left, kap, right):
+    """base + left diag(kappa) right for each sample.
+
+    base (.., r, k), left (.., r, J), kap (.., J), right (.., J, k): leading
+    axes of length N or 1 (shared).  With a shared ``right`` all samples go
+    through one matrix product (a stacked one calls BLAS once per sample).
+    """
+    lk = left * kap[:, None, :]
+    if right.shape[0] == 1:
+        n, r, J = lk.shape
+        out = (lk.reshape(n * r, J) @ right[0]).reshape(n, r, right.shape[2])
+    else:
+        out = lk @ right
+    if out.shape[0] < base.shape[0]:
+        return base + out
+    out += base
+    return out
 
 
 def _transposed(a: np.ndarray) -> np.ndarray:

@@ -195,3 +195,31 @@ def test_ill_conditioned_margin_is_nan_with_a_warning():
         ).q_div,
         rel=1e-10,
     )
+
+
+@pytest.mark.parametrize("name", ["ram3", "three_stage"])
+def test_joint_only_study_equals_single_calls(name):
+    """Only the joint flexibilities vary (the Monte Carlo study of the book):
+    the masses, C_N_alpha S and flexure are shared by all samples and formed
+    once; every column still equals the single calls to 1e-12, over several
+    chunks (the last one partial), with one joint made rigid (factor 0) and
+    one 30 times softer."""
+    v = lvlib.load_vehicle(DATA / name)
+    rng = np.random.default_rng(11)
+    N = 13
+    kf = rng.lognormal(0.0, 0.5, (N, v.joint_x.size))
+    kf[3, 0] = 0.0
+    kf[5, -1] = 30.0
+    q = np.full(N, v.dynamic_pressure or 5e4)
+    q[2] = 0.0
+    chunk = {"ram3": 300_000, "three_stage": 120_000}[name]  # 4 or 5 a chunk
+    df = batch_study(v, kappa_factor=kf, q=q, chunk_bytes=chunk)
+    refs = [
+        single(dataclasses.replace(v, joint_kappa=v.joint_kappa * kf[s]), q[s], None)
+        for s in range(N)
+    ]
+    assert_rows_equal(df, refs)
+    # nothing varies but q: one shared matrix per problem, one row per sample
+    same = batch_study(v, q=q[:4])
+    ref = single(v, q[0], None)
+    assert_rows_equal(same.iloc[[0, 1, 3]], [ref] * 3)
