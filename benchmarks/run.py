@@ -858,7 +858,8 @@ def stability_section(stab) -> list[str]:
             f"{fmt_t(med(t['lvlib.divergence']))}, bare eigvals "
             f"{fmt_t(med(t['bare eigvals']))}"
         )
-    L.append(f"\nBatched studies, N = {stability.N_BATCH:,} (medians of 3):\n")
+    rounds = stability.BATCH_ROUNDS
+    L.append(f"\nBatched studies, N = {stability.N_BATCH:,} (medians of {rounds}):\n")
     for label, d in stab["batch"].items():
         t = d["times"]
         L.append(

@@ -33,6 +33,7 @@ RAM3_INTERVALS = 31  # station intervals of data/ram3
 P_STAB = (4000, 100_007)  # refined RAM III: n = 129 and 3226 subdivisions
 P_PAPER = (22, 31, 40)
 N_BATCH = 100_000
+BATCH_ROUNDS = 5  # interleaved rounds of the batched studies (a few s each)
 
 
 DATA = Path(__file__).resolve().parent.parent / "data"
@@ -182,7 +183,7 @@ def batched(interleave, log) -> dict:
             cases["eigvals of N full 31 x 31 matrices"] = lambda f=full: [
                 np.linalg.eigvals(f) for _ in range(10)
             ]
-        times = interleave(cases, 3, warmup=False)
+        times = interleave(cases, BATCH_ROUNDS, warmup=False)
         shapes = {k: (len(mats), mats[0].shape) for k, mats in rec.items()}
         out[label] = {"times": times, "shapes": shapes}
         r = np.median(times["batch_study"]) / np.median(times["stacked LAPACK floor"])

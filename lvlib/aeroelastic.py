@@ -236,7 +236,7 @@ class _Aero:
         # the lifting stations S (C_r != 0)
         lift = vehicle.cna_s != 0
         lift[0] = True  # C_0 may be overridden
-        self.S = np.flatnonzero(lift)
+        self.S = lift.nonzero()[0]
 
     # C-independent quantities, formed when a path first needs them (an _Aero
     # lives for one call or one sweep of one immutable vehicle)

@@ -513,13 +513,12 @@ class _Study:
         stacked inverses; G = G_flexure + aft diag(kappa) [arms_S^T -
         (arms^T W) R_S^T]."""
         S = self.S
-        n = q.size
         R_S = _transposed(R[:, S])  # (.., 2, nS)
         cS = c[:, S, None]
         base = -cS * (rows[..., S] - (rows @ W) @ R_S)
         right = self.arms[S].T - (self.arms.T @ W) @ R_S
         K = _plus_low_rank(base, -cS * self.aft, kap, right)
-        K = K * q[:, None, None] if K.shape[0] < n else K.__imul__(q[:, None, None])
+        K = K * q[:, None, None]  # (N, nS, nS) also when K is shared by the chunk
         i = np.arange(S.size)
         K[:, i, i] += 1.0
         cS = cS[..., 0]
