@@ -511,7 +511,10 @@ class _Study:
         """Flexible margins from (I - q diag(C_S) G) g_S = -C_S with
         G = rho_SS - (rho W)_S R_S^T (lvlib.aeroelastic), rows equilibrated,
         stacked inverses; G = G_flexure + aft diag(kappa) [arms_S^T -
-        (arms^T W) R_S^T]."""
+        (arms^T W) R_S^T].  The rows are scaled to unit absolute sum, so
+        that ||K||_inf = 1 and 1 / ||K^-1||_inf is the reciprocal condition
+        number (in the infinity norm; the single call estimates it in the
+        1-norm, which differs by at most a factor nS)."""
         S = self.S
         R_S = _transposed(R[:, S])  # (.., 2, nS)
         cS = c[:, S, None]
@@ -522,8 +525,9 @@ class _Study:
         i = np.arange(S.size)
         K[:, i, i] += 1.0
         cS = cS[..., 0]
+        ones = np.ones(S.size)  # row sums as products: sum(axis=2) is 3 x slower
         with np.errstate(all="ignore"):
-            scale = 1.0 / np.abs(K).max(axis=2)
+            scale = 1.0 / (np.abs(K) @ ones)
             ok = (np.isfinite(scale) & (scale > 0)).all(axis=1)  # K finite
             K *= scale[:, :, None]
             if not ok.all():
@@ -532,9 +536,7 @@ class _Study:
                 Kinv = np.linalg.inv(K)
             except np.linalg.LinAlgError:  # a singular sample: one at a time
                 Kinv = np.stack([_inv_or_nan(k) for k in K])
-            # rows of K have max |K_ij| = 1, so ||K||_inf <= n: a lower bound
-            # on the reciprocal condition number 1 / (||K|| ||K^-1||)
-            rcond = 1.0 / (S.size * np.abs(Kinv).sum(axis=2).max(axis=1))
+            rcond = 1.0 / (np.abs(Kinv) @ ones).max(axis=1)
             g = (Kinv @ (-scale * cS)[:, :, None])[:, :, 0]
             xm = x_cg - (g @ self.x[S]) / g.sum(axis=1)
         bad = ~ok | ~(rcond > _RCOND_MIN) | ~np.isfinite(xm)
