@@ -329,8 +329,8 @@ class _Study:
     flexure part.  Per-sample inputs carry a leading axis of length N (the
     chunk) and shared ones of length 1, so that what the samples share is
     formed once: in a study of joint flexibilities alone, base, left and
-    right are the same for every sample and each chunk's matrices cost one
-    matrix product (BLAS) and one addition outside LAPACK.
+    right are the same for every sample and the assembly of a chunk's
+    matrices is one matrix product (BLAS) and one addition.
     """
 
     def __init__(self, vehicle: Vehicle, n_modes: int, aero: _Aero | None):
