@@ -404,8 +404,12 @@ class _Study:
         diag(m)^1/2, Pi = I - R W^T): the projected flexure part plus
         A diag(kappa) A^T with A = D Pi arms."""
         if flex is not None or m.shape[0] > 1:
-            sigma = self.sigma0 if flex is None else self.sigma_flex(
-                flex[2] - self.x * flex[1], self.x * flex[0] - flex[1]
+            sigma = (
+                self.sigma0
+                if flex is None
+                else self.sigma_flex(
+                    flex[2] - self.x * flex[1], self.x * flex[0] - flex[1]
+                )
             )
             base = _projected(sigma, m, R, W)
         else:  # the nominal masses and flexure: formed once for the study

@@ -52,6 +52,7 @@ __all__ = [
 # |k| below which the series for the linear-EI integrals is used (see _lin_moments)
 _SERIES_K = 0.3
 _SERIES_TERMS = np.arange(40)
+_SERIES_WEIGHTS = 1.0 / (_SERIES_TERMS[:, None] + np.arange(1.0, 4.0))  # 1/(m+j+1)
 
 
 def _lin_moments(
@@ -69,10 +70,11 @@ def _lin_moments(
     k = np.asarray(k, dtype=float)
     small = np.abs(k) < _SERIES_K
     ks = np.where(small, k, 0.0)
-    powers = (-ks[:, None]) ** _SERIES_TERMS[None, :]
-    s0 = powers @ (1.0 / (_SERIES_TERMS + 1.0))
-    s1 = powers @ (1.0 / (_SERIES_TERMS + 2.0))
-    s2 = powers @ (1.0 / (_SERIES_TERMS + 3.0))
+    powers = np.empty((k.size, _SERIES_TERMS.size))  # (-k)^j, j = 0, 1, ...
+    powers[:, 0] = 1.0
+    powers[:, 1:] = -ks[:, None]
+    np.cumprod(powers, axis=1, out=powers)
+    s0, s1, s2 = (powers @ _SERIES_WEIGHTS).T
     kb = np.where(small, 1.0, k)
     c0 = np.where(small, 0.0, log_r) / kb
     c1 = (1.0 - c0) / kb
@@ -103,7 +105,7 @@ def stiffness_integrals(vehicle: Vehicle) -> tuple[np.ndarray, np.ndarray, np.nd
         vehicle.ei_x - x0,
         vehicle.ei,
         vehicle.interpolation,
-        vehicle._where("stiffness.csv"),
+        lambda: vehicle._where("stiffness.csv"),
     )[0]
 
 
@@ -124,7 +126,8 @@ def _interval_integrals(
             k = np.searchsorted(tx, a, side="right") - 1
             w = h / ei[k]
             return grid, w, w * h / 2.0, w * h * h / 3.0
-        k = np.clip(np.searchsorted(tx, a, side="right") - 1, 0, tx.size - 2)
+        # the EI row interval of each grid interval (clip(ss(tx) - 1, 0, k - 2))
+        k = np.searchsorted(tx[1:-1], a, side="right")
         t0, t1 = tx[k], tx[k + 1]
         e0, e1 = ei[k], ei[k + 1]
         # convex combinations: exact at the rows and never <= 0 in between
@@ -152,7 +155,7 @@ def _integrals(
         cum[0, 1:], cum[1, 1:] = J0, a * J0 + J1
         cum[2, 1:] = a * a * J0 + 2 * a * J1 + J2
         np.cumsum(cum, axis=1, out=cum)
-    if not np.isfinite(cum).all():
+    if not np.isfinite(cum[:, -1]).all():  # a cumulative sum stays non-finite
         bad = ~np.isfinite(cum).all(axis=0)
         i = int(np.argmax(bad)) - 1  # first grid interval with a bad integral
         row = int(np.clip(np.searchsorted(tx, grid[i], side="right"), 1, tx.size))
@@ -367,7 +370,9 @@ def influence_coefficients(vehicle: Vehicle) -> InfluenceCoefficients:
     """
     eta, mu, beta = stiffness_integrals(vehicle)
     x0 = vehicle.x[0]
-    _check_joints(vehicle.joint_kappa, vehicle.length, vehicle._where("joints.csv"))
+    _check_joints(
+        vehicle.joint_kappa, vehicle.length, lambda: vehicle._where("joints.csv")
+    )
     return InfluenceCoefficients(
         x=vehicle.x - x0,
         eta=eta,
@@ -378,12 +383,15 @@ def influence_coefficients(vehicle: Vehicle) -> InfluenceCoefficients:
     )
 
 
-def _check_joints(kappa: np.ndarray, length: float, where: str) -> None:
-    """Raise VehicleDataError (file ``where``, row) if a joint's deflection
-    coefficient kappa L^2 overflows double precision."""
+def _check_joints(kappa: np.ndarray, length: float, where) -> None:
+    """Raise VehicleDataError (file ``where``, or a callable giving it, and
+    row) if a joint's deflection coefficient kappa L^2 overflows double
+    precision."""
     with np.errstate(over="ignore"):
-        bad = np.flatnonzero(~np.isfinite(kappa * length * length))
-    if bad.size:
+        ok = np.isfinite(kappa * length * length)
+    if not ok.all():
+        bad = np.flatnonzero(~ok)
+        where = where() if callable(where) else where
         raise VehicleDataError(
             f"{where}, row {bad[0] + 1}, column kappa: kappa = {kappa[bad[0]]:g} "
             "overflows double precision in the joint's influence coefficients"
