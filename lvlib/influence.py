@@ -49,10 +49,13 @@ __all__ = [
     "stiffness_integrals",
 ]
 
-# |k| below which the series for the linear-EI integrals is used (see _lin_moments)
-_SERIES_K = 0.3
-_SERIES_TERMS = np.arange(40)
-_SERIES_WEIGHTS = 1.0 / (_SERIES_TERMS[:, None] + np.arange(1.0, 4.0))  # 1/(m+j+1)
+# |k| below which the linear-EI integrals are computed by quadrature (see
+# _lin_moments): 10-point Gauss-Legendre on [0, 1], nodes s_g and the weights
+# times s_g^m (m = 0, 1, 2) as a (10, 3) matrix
+_QUAD_K = 0.3
+_GL_S, _GL_W = np.polynomial.legendre.leggauss(10)
+_GL_S = 0.5 * (_GL_S + 1.0)
+_GL_WM = 0.5 * _GL_W[:, None] * _GL_S[:, None] ** np.arange(3.0)
 
 
 def _lin_moments(
@@ -64,17 +67,18 @@ def _lin_moments(
     exact when the EI ratio r = 1 + k is far from 1 (for r below 1e-16,
     1 + k rounds to 0 and log1p(k) would be -inf).  Closed forms (I_0 =
     log(r) / k and the recurrence I_m = (1/m - I_{m-1}) / k) for |k| >= 0.3;
-    the alternating series sum_j (-k)^j / (m + j + 1) below that, where the
-    recurrence would cancel (40 terms: 0.3^40 < 1e-20).
+    below that, where the recurrence would cancel, 10-point Gauss-Legendre
+    quadrature: the integrand's pole s = -1/k lies outside the Bernstein
+    ellipse of parameter rho = 11.2 for |k| < 0.3, so the rule's error is
+    below rho^-20 ~ 1e-21 (checked against 50-digit values,
+    tests/unit/test_influence.py).
     """
     k = np.asarray(k, dtype=float)
-    small = np.abs(k) < _SERIES_K
-    ks = np.where(small, k, 0.0)
-    powers = np.empty((k.size, _SERIES_TERMS.size))  # (-k)^j, j = 0, 1, ...
-    powers[:, 0] = 1.0
-    powers[:, 1:] = -ks[:, None]
-    np.cumprod(powers, axis=1, out=powers)
-    s0, s1, s2 = (powers @ _SERIES_WEIGHTS).T
+    small = np.abs(k) < _QUAD_K
+    # 1 + k s > 0 on [0, 1] (k > -1); a huge k gives 1/inf = 0, unused
+    s0, s1, s2 = ((1.0 / (1.0 + k[:, None] * _GL_S)) @ _GL_WM).T
+    if small.all():  # the usual case: EI varies little within a grid interval
+        return s0, s1, s2
     kb = np.where(small, 1.0, k)
     c0 = np.where(small, 0.0, log_r) / kb
     c1 = (1.0 - c0) / kb
@@ -117,8 +121,12 @@ def _interval_integrals(
     inner = tx[(tx > 0) & (tx < xs[-1])]
     grid = xs
     if inner.size:  # merge the sorted rows into the sorted stations
-        grid = np.sort(np.concatenate([xs, inner]))
-        grid = grid[np.append(True, grid[1:] != grid[:-1])]
+        grid = np.concatenate([xs, inner])
+        grid.sort()
+        keep = np.empty(grid.size, dtype=bool)
+        keep[0] = True
+        np.not_equal(grid[1:], grid[:-1], out=keep[1:])
+        grid = grid[keep]
     a, b = grid[:-1], grid[1:]
     h = b - a
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):

@@ -151,3 +151,45 @@ def test_sigma_upper_triangle_for_lapack():
     np.testing.assert_allclose(
         np.triu(up), np.triu(s), rtol=1e-13, atol=1e-16 * np.abs(s).max()
     )
+
+
+def test_linear_ei_moments_to_round_off():
+    """I_m(k) = int_0^1 s^m / (1 + k s) ds, m = 0, 1, 2, against 50-digit
+    values: for |k| < 0.3 the convergent series sum_j (-k)^j / (m + j + 1)
+    (200 terms: 0.3^200 is far below 1e-50), above it the closed forms
+    I_0 = ln(1 + k) / k, I_m = (1/m - I_(m-1)) / k, both in Decimal.  The
+    library uses quadrature below 0.3 (right to 2e-15 relative) and the
+    closed forms above, whose recurrence loses about 1/k^2 ulps at the
+    switch (16 ulps of I_2 at k = 0.3): right to 1e-14 relative there."""
+    from decimal import Decimal, localcontext
+
+    from lvlib.influence import _lin_moments
+
+    rng = np.random.default_rng(3)
+    ks = np.concatenate(
+        [
+            np.linspace(-0.2999, 0.2999, 61),
+            rng.uniform(-0.3, 0.3, 40),
+            [0.0, 1e-12, -1e-9, 0.3, -0.3, 0.5, -0.9, -0.999999, 3.0, 1e6],
+        ]
+    )
+    got = _lin_moments(ks, np.log1p(ks))
+    with localcontext() as ctx:
+        ctx.prec = 50
+        for i, k in enumerate(ks):
+            kd = Decimal(float(k))
+            if abs(k) < 0.3:
+                ref = [Decimal(0)] * 3
+                term = Decimal(1)
+                for j in range(200):
+                    for m in range(3):
+                        ref[m] += term / (m + j + 1)
+                    term *= -kd
+            else:
+                i0 = (1 + kd).ln() / kd
+                i1 = (1 - i0) / kd
+                ref = [i0, i1, (Decimal(1) / 2 - i1) / kd]
+            for m in range(3):
+                rel = abs((Decimal(float(got[m][i])) - ref[m]) / ref[m])
+                tol = Decimal("2e-15") if abs(k) < 0.3 else Decimal("1e-14")
+                assert rel < tol, (k, m, float(rel))
