@@ -182,43 +182,48 @@ class Tab:
         self._ws.close()
 
 
-@contextlib.contextmanager
-def chromium() -> Iterator[Tab]:
-    """A headless Chromium with one tab; the system's browser, never a download."""
+class BrowserStartError(RuntimeError):
+    """Chromium exited, or opened no DevTools port, at start."""
+
+
+def find_chromium() -> str:
+    """The system's Chromium: $LVLIB_CHROMIUM, else `chromium` on PATH."""
     exe = os.environ.get("LVLIB_CHROMIUM") or shutil.which("chromium")
-    exe = exe or "/usr/bin/chromium"
-    if not (Path(exe).is_file() and os.access(exe, os.X_OK)):
-        sys.exit(f"make pdf: no browser at {exe} (apt-get install chromium)")
-    # Chromium's helper processes may still write to the profile after the
-    # browser process has exited: the whole process group is stopped, and the
-    # profile removed once nothing writes to it any more
-    profile = tempfile.mkdtemp(prefix="lvlib-pdf-")
+    return exe or "/usr/bin/chromium"
+
+
+@contextlib.contextmanager
+def chromium_process(exe: str, flags: list[str]) -> Iterator[str]:
+    """Start `exe` headless with `flags` and a fresh profile; yield the
+    DevTools websocket URL of its first page.
+
+    Raises BrowserStartError if the browser exits or opens no DevTools
+    port in 30 s.  Chromium's helper processes may still write to the profile after
+    the browser process has exited: the whole process group is stopped, and
+    the profile removed once nothing writes to it any more.
+    """
+    profile = tempfile.mkdtemp(prefix="lvlib-chromium-")
     proc = subprocess.Popen(
-        [exe, *FLAGS, f"--user-data-dir={profile}", "about:blank"],
+        [exe, *flags, f"--user-data-dir={profile}", "about:blank"],
         stdin=subprocess.DEVNULL,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         start_new_session=True,
     )
-    tab = None
     try:
         port_file = Path(profile) / "DevToolsActivePort"
         deadline = time.monotonic() + 30
         while not (port_file.is_file() and port_file.read_text().strip()):
-            if proc.poll() is not None or time.monotonic() > deadline:
-                sys.exit(f"make pdf: {exe} did not start")
+            if proc.poll() is not None:
+                raise BrowserStartError(f"{exe} exited with status {proc.returncode}")
+            if time.monotonic() > deadline:
+                raise BrowserStartError(f"{exe} opened no DevTools port in 30 s")
             time.sleep(0.1)
         port = int(port_file.read_text().split()[0])
         with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list") as r:
             targets = json.load(r)
-        page = next(t for t in targets if t["type"] == "page")
-        tab = Tab(page["webSocketDebuggerUrl"])
-        tab.call("Page.enable")
-        tab.call("Network.enable")
-        yield tab
+        yield next(t for t in targets if t["type"] == "page")["webSocketDebuggerUrl"]
     finally:
-        if tab is not None:
-            tab.close()
         _stop_group(proc)
         for _ in range(100):
             shutil.rmtree(profile, ignore_errors=True)
@@ -238,6 +243,24 @@ def _stop_group(proc: subprocess.Popen) -> None:
             proc.wait(timeout=wait)
         except subprocess.TimeoutExpired:
             continue
+
+
+@contextlib.contextmanager
+def chromium() -> Iterator[Tab]:
+    """A headless Chromium with one tab; the system's browser, never a download."""
+    exe = find_chromium()
+    if not (Path(exe).is_file() and os.access(exe, os.X_OK)):
+        sys.exit(f"make pdf: no browser at {exe} (apt-get install chromium)")
+    with contextlib.ExitStack() as stack:
+        try:
+            url = stack.enter_context(chromium_process(exe, FLAGS))
+        except BrowserStartError as e:
+            sys.exit(f"make pdf: {e}")
+        tab = Tab(url)
+        stack.callback(tab.close)
+        tab.call("Page.enable")
+        tab.call("Network.enable")
+        yield tab
 
 
 def print_page(tab: Tab, url: str) -> tuple[str, bytes]:

@@ -46,14 +46,13 @@ import itertools
 import json
 import os
 import shutil
-import subprocess
 import threading
 import time
-import urllib.request
 from collections.abc import Iterator
 from pathlib import Path
 from urllib.parse import urlsplit
 
+import make_pdf  # book/_ext/make_pdf.py (on the path through conftest.py)
 import pytest
 import websocket  # websocket-client
 from book_contract import PENDING_REWRITE, toc_pages
@@ -203,46 +202,22 @@ def _inflight(events: list[dict]) -> set[str]:
 
 
 @pytest.fixture(scope="module")
-def browser(tmp_path_factory: pytest.TempPathFactory) -> Iterator[DevTools]:
-    """A headless Chromium with one blank tab, driven over DevTools."""
-    exe = os.environ.get("LVLIB_CHROMIUM") or shutil.which("chromium")
-    exe = exe or "/usr/bin/chromium"
+def browser() -> Iterator[DevTools]:
+    """A headless Chromium with one blank tab, driven over DevTools (started
+    and stopped by make_pdf.chromium_process, as for the PDF)."""
+    exe = make_pdf.find_chromium()
     if not (Path(exe).is_file() and os.access(exe, os.X_OK)):
         _skip_or_fail(f"no browser at {exe} (apt-get install chromium)")
-    profile = tmp_path_factory.mktemp("chromium-profile")
-    proc = subprocess.Popen(
-        [exe, *CHROMIUM_FLAGS, f"--user-data-dir={profile}", "about:blank"],
-        stdin=subprocess.DEVNULL,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    client = None
-    try:
-        port_file = profile / "DevToolsActivePort"
-        deadline = time.monotonic() + 30
-        while not (port_file.is_file() and port_file.read_text().strip()):
-            if proc.poll() is not None:
-                pytest.fail(f"{exe} exited with status {proc.returncode} at start")
-            if time.monotonic() > deadline:
-                pytest.fail(f"{exe} did not open its DevTools port in 30 s")
-            time.sleep(0.1)
-        port = int(port_file.read_text().split()[0])
-        with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list") as r:
-            targets = json.load(r)
-        page = next(t for t in targets if t["type"] == "page")
-        client = DevTools(page["webSocketDebuggerUrl"])
+    with contextlib.ExitStack() as stack:
+        try:
+            url = stack.enter_context(make_pdf.chromium_process(exe, CHROMIUM_FLAGS))
+        except make_pdf.BrowserStartError as e:
+            pytest.fail(f"{e} at start")
+        client = DevTools(url)
+        stack.callback(client.close)
         for domain in ("Page", "Runtime", "Log", "Network"):
             client.call(f"{domain}.enable")
         yield client
-    finally:
-        if client is not None:
-            client.close()
-        proc.terminate()
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
 
 
 # ---------------------------------------------------------------- the check
