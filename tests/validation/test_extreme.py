@@ -521,3 +521,49 @@ def test_moment_error_bound_bounds_the_perturbation():
         Md, _ = _moments(x, F + dF, Fb)
         inner = slice(1, -1)  # both free ends are set to exactly zero
         assert np.all(np.abs(Md - M)[inner] <= bound[inner] * (1 + 1e-12) + 1e-15)
+
+
+def test_split_spectrum_with_joints_and_ei_steps():
+    """All modes of a vehicle with three joints between stations and linear
+    EI with steps (p = 150: the split between the flexibility and the
+    stiffness forms, whose slopes and moments come from the finite-element
+    recovery).  Independent checks, mode by mode:
+
+    * moments: equilibrium, M_s = sum_{r > s} omega^2 m_r y_r (x_r - x_s)
+      from the returned frequency and deflections, to 1e-6 of max |M| (the
+      loads' sum amplifies a lower mode's share of the shape error by at most
+      (omega_k / omega_1)^2 ~ 1e7 times eps ~ 2e-9 here);
+    * the first 20 modes against the dense finite-element solver
+      (shift-invert, accurate for the lower modes): frequencies to 1e-8,
+      slopes to 1e-6 of their largest value;
+    * no AccuracyWarning."""
+    from lvlib.fem import fem_free_free_modes
+
+    p = 150
+    x = np.linspace(0.0, 20.0, p)
+    h = np.full(p, 20.0 / (p - 1))
+    h[[0, -1]] *= 0.5
+    density = np.select([x < 8.0, x < 14.0, x < 18.0], [600.0, 350.0, 200.0], 120.0)
+    v = Vehicle(
+        "split",
+        x,
+        density * (1.0 + 0.1 * np.sin(0.7 * x)) * h,
+        [0.0, 8.0, 8.0, 14.0, 14.0, 18.0, 18.0, 20.0],
+        [4e7, 3e7, 1.5e7, 1.2e7, 6e6, 5e6, 2e6, 1e6],
+        "linear",
+        joint_x=[8.03, 14.07, 18.01],
+        joint_kappa=[2e-8, 3e-8, 5e-8],
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", AccuracyWarning)
+        md = free_free_modes(v, p - 2)
+    F = md.omega[:, None] ** 2 * v.mass[None, :] * md.deflection  # (k, p)
+    arm = np.maximum(x[None, :] - x[:, None], 0.0)  # (s, r): x_r - x_s if r > s
+    M = F @ arm.T
+    err = np.abs(M - md.moment).max(axis=1) / np.abs(md.moment).max(axis=1)
+    assert err.max() < SHAPE_RTOL, (int(np.argmax(err)) + 1, err.max())
+    ref = fem_free_free_modes(v, 20)
+    np.testing.assert_allclose(md.omega[:20], ref.omega, rtol=FREQ_RTOL)
+    sign = np.sign(np.sum(ref.deflection * md.deflection[:20], axis=1))
+    ds = np.abs(md.slope[:20] - sign[:, None] * ref.slope).max(axis=1)
+    assert np.all(ds < SHAPE_RTOL * np.abs(md.slope[:20]).max(axis=1))
