@@ -60,10 +60,15 @@ _LOST_RTOL = 1e-2
 #: Largest p for which flagged upper modes are recomputed from the dense
 #: condensed stiffness (an extra O(p^3) eigensolution).
 _UPPER_P_MAX = 3000
-#: From this p on, asking for more than p/2 modes splits the spectrum between
-#: the flexibility form (lower modes) and the stiffness form (upper modes);
-#: below it the flexibility form alone meets the contract on regular data.
+#: From this p on, asking for more than p/_SPLIT_SHARE modes splits the
+#: spectrum between the flexibility form (lower modes) and the stiffness form
+#: (upper modes); below it the flexibility form alone meets the contract on
+#: regular data.  (Fewer modes are solved as a subset of the flexibility form,
+#: by MRRR, and the flagged upper ones again by the split: for many vectors
+#: MRRR is several times slower on these graded matrices than the one
+#: divide-and-conquer solution of the split.)
 _SPLIT_P_MIN = 100
+_SPLIT_SHARE = 8
 #: At most this many modes at the seam are computed by both forms.
 _SEAM = 16
 #: Safety factor on the round-off estimates (calibrated against independent
@@ -342,7 +347,7 @@ def free_free_modes(
       or a station far heavier than the rest;
     * from the unshifted condensed stiffness, eigh(K_c, M), for the upper
       modes (p <= 3000), which that form loses only
-      :math:`\epsilon\lambda_{max}(K)/\omega_k^2` on.  When more than p/2
+      :math:`\epsilon\lambda_{max}(K)/\omega_k^2` on.  When more than p/8
       modes are asked for (100 <= p <= 3000), the spectrum is split from the
       start: one full eigensolution of the stiffness form gives every
       :math:`\omega_k^2` and its estimate, the flexibility form solves only
@@ -399,7 +404,7 @@ def free_free_modes(
     requested = eigensolver
     if eigensolver == "auto":
         eigensolver = "lanczos" if p >= 400 and n_modes <= p // 20 else "eigh"
-    if _SPLIT_P_MIN <= p <= _UPPER_P_MAX and n_modes > p // 2:
+    if _SPLIT_P_MIN <= p <= _UPPER_P_MAX and n_modes > p // _SPLIT_SHARE:
         # most modes: the upper ones from the stiffness form, the lower ones
         # from the flexibility form, each solved only where it is accurate
         res = _split_modes(vehicle, sc, R, W, n_modes, requested)
@@ -408,7 +413,9 @@ def free_free_modes(
         solve = _eig_dense if eigensolver == "eigh" else _eig_lanczos
         res = _flexibility_modes(vehicle, sc, R, W, n_modes, solve)
         fallbacks = [_stiffness_fallback]
-        if p <= _UPPER_P_MAX:
+        if _SPLIT_P_MIN <= p <= _UPPER_P_MAX:
+            fallbacks.append(_split_fallback)
+        elif p <= _UPPER_P_MAX:
             fallbacks.append(_upper_fallback)
     omega, y, slope, moment, err_omega, err = res
     bad = (err_omega > FREQUENCY_RTOL) | (err > SHAPE_RTOL)
@@ -766,6 +773,21 @@ def _upper_fallback(vehicle, sc, bad, omega, y, slope, moment, err_omega, err):
     cand = _stiffness_candidates(sc, lam, z, gap, kscale, theta, e_theta, e_mix)
     cols = np.arange(idx[0], idx[-1] + 1)
     _keep_better(bad[cols], cols, cand, omega, y, slope, moment, err_omega, err)
+    return (err_omega > FREQUENCY_RTOL) | (err > SHAPE_RTOL), err_omega, err
+
+
+def _split_fallback(vehicle, sc, bad, omega, y, slope, moment, err_omega, err):
+    """Recompute all modes by the split between the two forms
+    (:func:`_split_modes`) and keep, mode by mode, the answer whose estimate
+    is smaller: for the modes above those the flexibility form delivers,
+    which the stiffness form's recovery gets right (the inertia-load moments
+    of :func:`_upper_fallback` would amplify the lower modes' share of its
+    error).  Updates the arrays in place, returns the new flags and
+    estimates."""
+    R, W = rigid_body_basis(sc.ic.x, sc.m)
+    cand = _split_modes(vehicle, sc, R, W, omega.size, "auto")
+    cols = np.arange(omega.size)
+    _keep_better(bad, cols, cand, omega, y, slope, moment, err_omega, err)
     return (err_omega > FREQUENCY_RTOL) | (err > SHAPE_RTOL), err_omega, err
 
 
