@@ -309,8 +309,11 @@ def free_free_modes(
     :math:`\lambda_k = 1/\omega_k^2` to an absolute error of about
     :math:`\epsilon h` (:math:`\epsilon` = 2.2e-16; :math:`h` the larger of
     the largest eigenvalue :math:`\lambda_1` and the largest assembled term
-    :math:`m_r \sigma_{rr}`, which a heavy station makes far larger), so the
-    library estimates, for every returned mode, at O(p k) cost:
+    :math:`m_r \sigma_{rr}`, which a heavy station makes far larger; for the
+    dense eigh path their sum, the trace of :math:`M^{1/2}\sigma M^{1/2}`,
+    because the dense assembly rounds relative to the clamped beam's
+    flexibility before the projection cancels most of it), so the library
+    estimates, for every returned mode, at O(p k) cost:
 
     * frequency: relative error :math:`\le 10\,\epsilon\,h /
       (2\lambda_k)`;
@@ -460,7 +463,7 @@ def _flexibility_modes(vehicle, sc, R, W, n_modes, solve):
     # round-off estimates (relative frequency error, absolute shape error),
     # relative to the size of H's assembled terms m_r sigma_rr as well as to
     # its largest eigenvalue (a heavy station's terms can be far larger)
-    hscale = max(lam[0], _diag_scale(sc))
+    hscale = max(lam[0], _diag_scale(sc, assembled=solve is _eig_dense))
     # eigenvalues at or below zero are round-off (a near-mechanism swamps
     # them): a placeholder, flagged, for the stiffness form to replace
     noise = ~(lam > 0)
@@ -1022,13 +1025,19 @@ def _split_candidates(sc, lam, z, cols, kscale, recover, rnorm):
     return cand
 
 
-def _diag_scale(sc) -> float:
-    """The largest assembled term m_r sigma_rr of H (nondimensional)."""
+def _diag_scale(sc, assembled: bool = False) -> float:
+    """The largest assembled term m_r sigma_rr of H (nondimensional), or with
+    ``assembled`` their sum: the trace of the positive definite
+    M^1/2 sigma M^1/2, which bounds its norm.  The dense assembly of H forms
+    every term of sigma before the projection cancels most of them, so its
+    rounding is relative to that norm, up to 40 times the largest eigenvalue
+    of H (measured: slopes 4e-5 off where the largest term promised 1e-6)."""
     ic = sc.ic
     sdiag = ic.beta - ic.x * (2.0 * ic.mu - ic.x * ic.eta)  # sigma_rr
     if ic.joint_c.size:
         sdiag = sdiag + (ic._joint_arms() ** 2) @ ic.joint_kappa
-    return float((sc.m * sdiag).max())
+    terms = sc.m * sdiag
+    return float(terms.sum() if assembled else terms.max())
 
 
 def _warn_accuracy(vehicle, bad, err_omega, err) -> None:

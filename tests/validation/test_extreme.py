@@ -567,3 +567,31 @@ def test_split_spectrum_with_joints_and_ei_steps():
     sign = np.sign(np.sum(ref.deflection * md.deflection[:20], axis=1))
     ds = np.abs(md.slope[:20] - sign[:, None] * ref.slope).max(axis=1)
     assert np.all(ds < SHAPE_RTOL * np.abs(md.slope[:20]).max(axis=1))
+
+
+@pytest.mark.parametrize("k", [20, 40, 60, 100])
+def test_subsets_of_modes_are_right_or_flagged(k):
+    """The first k modes of a uniform beam with p = 400 (the dense
+    flexibility form below p/8 modes, the split above) against the
+    finite-element reference (``_hermite_reference``): every mode's
+    deflection, slope and moment is within the contract, 1e-6 of its largest
+    value, or an AccuracyWarning names it.  The dense assembly of H rounds
+    relative to the norm of M^1/2 sigma M^1/2 (the clamped beam's), about 40
+    times H's largest eigenvalue here; with the estimate relative to the
+    largest assembled term instead, slopes of modes 30 to 56 were up to
+    4e-5 off without a word."""
+    p = 400
+    lam, y, theta, mom, low = _hermite_reference(p)
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        md = free_free_modes(beam(p), k)
+    flagged = _flagged(rec)
+    L = 10.0  # beam(p)'s length [m]; nondimensional slope and moment
+    got = {"deflection": md.deflection, "slope": md.slope * L}
+    got["moment"] = md.moment / (1e7 / L**2)
+    want = {"deflection": y[:k], "slope": theta[:k], "moment": mom[:k]}
+    for name in got:
+        err = np.abs(got[name] - want[name]).max(axis=1)
+        err /= np.abs(want[name]).max(axis=1)
+        silent = [i + 1 for i in np.flatnonzero(err > SHAPE_RTOL) if i not in flagged]
+        assert not silent, (name, silent, err.max())
