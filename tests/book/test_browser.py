@@ -40,13 +40,10 @@ from __future__ import annotations
 
 import base64
 import contextlib
-import functools
-import http.server
 import itertools
 import json
 import os
 import shutil
-import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -96,32 +93,12 @@ PAGES = toc_pages()
 # ---------------------------------------------------------------- fixtures
 
 
-class _QuietHandler(http.server.SimpleHTTPRequestHandler):
-    def log_message(self, format: str, *args: object) -> None:
-        pass
-
-
-@contextlib.contextmanager
-def serve(directory: Path) -> Iterator[str]:
-    """Serve `directory` on 127.0.0.1 at an OS-chosen port; yield the base URL."""
-    handler = functools.partial(_QuietHandler, directory=str(directory))
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
-    thread = threading.Thread(target=server.serve_forever, daemon=True)
-    thread.start()
-    try:
-        yield f"http://127.0.0.1:{server.server_address[1]}"
-    finally:
-        server.shutdown()
-        server.server_close()
-        thread.join(timeout=5)
-
-
 @pytest.fixture(scope="module")
 def site() -> Iterator[str]:
     """Base URL of the built HTML book."""
     if not (HTML / "index.html").is_file():
         _skip_or_fail(f"no built book at {HTML}: run make book first")
-    with serve(HTML) as url:
+    with make_pdf.serve(HTML) as url:
         yield url
 
 
@@ -554,7 +531,7 @@ pre {{ overflow: auto; }}</style></head>
 def test_inspection_catches_broken_page(browser: DevTools, tmp_path: Path) -> None:
     """The checks above are not vacuous: a deliberately broken page fails them all."""
     (tmp_path / "broken.html").write_text(BROKEN_PAGE, encoding="utf-8")
-    with serve(tmp_path) as url:
+    with make_pdf.serve(tmp_path) as url:
         problems = "\n".join(inspect_page(browser, f"{url}/broken.html")[0])
     assert "raw TeX '$$'" in problems
     assert "raw TeX '$\\...'" in problems
@@ -585,7 +562,7 @@ def test_inspection_catches_layout_faults(
         cells="".join(f"<td>column{k}</td>" for k in range(60)),
     )
     (tmp_path / "layout.html").write_text(page, encoding="utf-8")
-    with serve(tmp_path) as url:
+    with make_pdf.serve(tmp_path) as url:
         rendering, found = inspect_page(browser, f"{url}/layout.html", 1400)
         assert not rendering, rendering
         desktop = "\n".join(layout_problems(found, 1400))
