@@ -71,6 +71,7 @@ from .vehicle import (
     _read_csv,
     _rename_columns,
     _typed_position,
+    _validate_joints,
 )
 from .vibration import Modes
 
@@ -347,7 +348,7 @@ class DistributedVehicle:
 
 def _validate(v: DistributedVehicle) -> None:
     """Check a distributed vehicle; messages name properties.csv, row, column."""
-    pf, jf = v._where("properties.csv"), v._where("joints.csv")
+    pf = v._where("properties.csv")
     k = v.x.size
     if k < 2:
         raise VehicleDataError(f"{pf}: at least 2 rows are needed (got {k})")
@@ -368,7 +369,7 @@ def _validate(v: DistributedVehicle) -> None:
         ("k1", lambda a: a >= 0),
         ("k2", lambda a: a > 0),
     )
-    P, J = "properties.csv", "joints.csv"
+    P = "properties.csv"
     at = _typed_position
     for name, rule in checks:
         a = getattr(v, name)
@@ -411,29 +412,7 @@ def _validate(v: DistributedVehicle) -> None:
             f"EI = {_as_typed(P, 'ei', bad[0], v.ei[bad[0]])} is too small "
             "for double precision"
         )
-    if v.joint_x.size != v.joint_kappa.size:
-        raise VehicleDataError(f"{jf}: joints need both x and kappa")
-    for arr_, col in ((v.joint_x, "x"), (v.joint_kappa, "kappa")):
-        bad = np.flatnonzero(~np.isfinite(arr_))
-        if bad.size:
-            raise VehicleDataError(
-                f"{jf}, row {bad[0] + 1}, column {col}: value is not finite"
-            )
-    bad = np.flatnonzero((v.joint_x < v.x[0]) | (v.joint_x > v.x[-1]))
-    if bad.size:
-        raise VehicleDataError(
-            f"{jf}, row {bad[0] + 1}, column x: joint at "
-            f"{at(J, bad[0], v.joint_x[bad[0]])} is outside the vehicle "
-            f"({at(P, 0, v.x[0])} to {at(P, -1, v.x[-1])})"
-        )
-    bad = np.flatnonzero(v.joint_kappa < 0)
-    if bad.size:
-        raise VehicleDataError(
-            f"{jf}, row {bad[0] + 1}, column kappa: kappa must be >= 0 "
-            f"(got {_as_typed(J, 'kappa', bad[0], v.joint_kappa[bad[0]])})"
-        )
-    if v.joint_labels is not None and len(v.joint_labels) != v.joint_x.size:
-        raise VehicleDataError(f"{jf}: {len(v.joint_labels)} labels for joints")
+    _validate_joints(v, "properties.csv")
     mu = v.mass_per_length
     if not np.sum(np.diff(v.x) * (mu[1:] + mu[:-1])) > 0:
         raise VehicleDataError(f"{pf}, column mass_per_length: the total mass is 0")

@@ -403,7 +403,7 @@ class Vehicle:
 
 def _validate(v: Vehicle) -> None:
     """Check a vehicle's arrays; raise VehicleDataError naming file/row/column."""
-    st, sf, jf = (v._where(f) for f in ("stations.csv", "stiffness.csv", "joints.csv"))
+    st, sf = v._where("stations.csv"), v._where("stiffness.csv")
     as_typed, at = _as_typed, _typed_position
 
     p = v.x.size
@@ -416,20 +416,14 @@ def _validate(v: Vehicle) -> None:
         (v.mass, st, "mass"),
         (v.ei_x, sf, "x"),
         (v.ei, sf, "ei"),
-        (v.joint_x, jf, "x"),
-        (v.joint_kappa, jf, "kappa"),
     ):
         bad = np.flatnonzero(~np.isfinite(arr_))
         if bad.size:
             raise VehicleDataError(
                 f"{fname}, row {bad[0] + 1}, column {col}: value is not finite"
             )
-    for labels, n, fname in (
-        (v.station_labels, p, st),
-        (v.joint_labels, v.joint_x.size, jf),
-    ):
-        if labels is not None and len(labels) != n:
-            raise VehicleDataError(f"{fname}: {len(labels)} labels for {n} rows")
+    if v.station_labels is not None and len(v.station_labels) != p:
+        raise VehicleDataError(f"{st}: {len(v.station_labels)} labels for {p} rows")
     if v.cna_s is not None:
         if v.cna_s.size != p:
             raise VehicleDataError(
@@ -501,21 +495,7 @@ def _validate(v: Vehicle) -> None:
             f"{at('stiffness.csv', -1, v.ei_x[-1])}, aft of the last station "
             f"({at('stations.csv', -1, v.x[-1])}); it must cover every station"
         )
-    if v.joint_x.size != v.joint_kappa.size:
-        raise VehicleDataError(f"{jf}: joints need both x and kappa")
-    bad = np.flatnonzero((v.joint_x < v.x[0]) | (v.joint_x > v.x[-1]))
-    if bad.size:
-        raise VehicleDataError(
-            f"{jf}, row {bad[0] + 1}, column x: joint at "
-            f"{at('joints.csv', bad[0], v.joint_x[bad[0]])} is outside the vehicle "
-            f"({at('stations.csv', 0, v.x[0])} to {at('stations.csv', -1, v.x[-1])})"
-        )
-    bad = np.flatnonzero(v.joint_kappa < 0)
-    if bad.size:
-        raise VehicleDataError(
-            f"{jf}, row {bad[0] + 1}, column kappa: kappa must be >= 0 "
-            f"(got {_fmt(v.joint_kappa[bad[0]])})"
-        )
+    _validate_joints(v, "stations.csv")
     for name, key in (
         ("dynamic_pressure", "dynamic_pressure_Pa"),
         ("mach", "mach"),
@@ -527,6 +507,39 @@ def _validate(v: Vehicle) -> None:
                 f"{v._where('vehicle.toml')}: [flight] {key} must be a number > 0 "
                 f"(got {_quote(val)})"
             )
+
+
+def _validate_joints(v, rows_file: str) -> None:
+    """Check the joint table of ``v`` (a Vehicle or a DistributedVehicle):
+    x and kappa both given and finite, each joint inside the vehicle (whose
+    ends are quoted from ``rows_file``, as typed), kappa >= 0 and one label
+    per joint."""
+    jf, J = v._where("joints.csv"), "joints.csv"
+    if v.joint_x.size != v.joint_kappa.size:
+        raise VehicleDataError(f"{jf}: joints need both x and kappa")
+    for arr_, col in ((v.joint_x, "x"), (v.joint_kappa, "kappa")):
+        bad = np.flatnonzero(~np.isfinite(arr_))
+        if bad.size:
+            raise VehicleDataError(
+                f"{jf}, row {bad[0] + 1}, column {col}: value is not finite"
+            )
+    at = _typed_position
+    bad = np.flatnonzero((v.joint_x < v.x[0]) | (v.joint_x > v.x[-1]))
+    if bad.size:
+        raise VehicleDataError(
+            f"{jf}, row {bad[0] + 1}, column x: joint at "
+            f"{at(J, bad[0], v.joint_x[bad[0]])} is outside the vehicle "
+            f"({at(rows_file, 0, v.x[0])} to {at(rows_file, -1, v.x[-1])})"
+        )
+    bad = np.flatnonzero(v.joint_kappa < 0)
+    if bad.size:
+        raise VehicleDataError(
+            f"{jf}, row {bad[0] + 1}, column kappa: kappa must be >= 0 "
+            f"(got {_as_typed(J, 'kappa', bad[0], v.joint_kappa[bad[0]])})"
+        )
+    n = v.joint_x.size
+    if v.joint_labels is not None and len(v.joint_labels) != n:
+        raise VehicleDataError(f"{jf}: {len(v.joint_labels)} labels for {n} rows")
 
 
 def _validate_extended(v: Vehicle) -> None:
