@@ -13,6 +13,9 @@ The public API:
 * :func:`divergence` gives the divergence dynamic pressure and q/q_div;
 * :func:`static_margin` gives the rigid and flexible static margins;
 * :func:`sweep_cna_s0` sweeps the tail-panel coefficient (Figures 8 and 9);
+* :func:`batch_study` evaluates many variants of a vehicle at once (joint
+  flexibility, EI and mass factors, C_N_alpha S_0, q): frequencies, q_div and
+  margins per sample as a DataFrame (:mod:`lvlib.batch`);
 * :func:`flight_stability` adds NASA LAR-12004's terms (thrust, drag, axial
   inertia, pull-up crossflow, body couple; lift multiplier, critical thrust,
   short period, generalized static margin), :func:`modes_under_thrust` the
@@ -31,6 +34,7 @@ from .aeroelastic import (
     static_margin,
     sweep_cna_s0,
 )
+from .batch import batch_study
 from .datasets import data_path
 from .distributed import DistributedVehicle
 from .flight import FlightStability, flight_stability, modes_under_thrust
@@ -55,6 +59,7 @@ __all__ = [
     "Vehicle",
     "VehicleDataError",
     "assess",
+    "batch_study",
     "data_path",
     "divergence",
     "flight_stability",
