@@ -319,7 +319,10 @@ def free_free_modes(
       (2\lambda_k)`;
     * shape: error :math:`10\,\epsilon\,h / g_k` (:math:`g_k` the gap
       to the neighbouring eigenvalues), per station divided by
-      :math:`\sqrt{m_n}`, relative to max |y| = 1;
+      :math:`\sqrt{m_n}`, relative to max |y| = 1; every shape is projected
+      onto the elastic modes (:math:`y \leftarrow \Pi y`, no net inertia
+      force or moment), so that this error is made of the other elastic
+      modes only;
     * moments: the shape error propagated through the moment sums, each
       moment summed from the free end with the smaller error bound (so the
       moment at both free ends is zero to round-off);
@@ -478,6 +481,14 @@ def _flexibility_modes(vehicle, sc, R, W, n_modes, solve):
     omega = 1.0 / np.sqrt(lam)
     sq = np.sqrt(m)
     y = z / sq[:, None]
+    # An elastic mode carries no net inertia force or moment (R^T M y = 0).
+    # The computed z strays into H's null space (the rigid modes) by about
+    # eps h / lambda_k, and the loads of that rigid part, unlike those of a
+    # mode, do not cancel in the moment sums: moments off by 5e-8 and slopes
+    # by 2e-6 of their largest values, unflagged, where the shapes were right
+    # to 1e-10 (tests/validation/test_extreme.py).  Removing it, y = Pi y,
+    # leaves an error made of the other elastic modes only.
+    y -= R @ (W.T @ y)
     ymax = 1.0 / np.abs(_normalise_columns(y))  # largest |y| before scaling
     # error of the unit modes: at most err_shape / sqrt(m_n) at station n
     dy = np.fmin(err_shape / (sq.min() * ymax), 1.0)

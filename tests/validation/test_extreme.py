@@ -595,3 +595,70 @@ def test_subsets_of_modes_are_right_or_flagged(k):
         err /= np.abs(want[name]).max(axis=1)
         silent = [i + 1 for i in np.flatnonzero(err > SHAPE_RTOL) if i not in flagged]
         assert not silent, (name, silent, err.max())
+
+
+def _beam_with_joint(p: int, kappa_ei_over_l: float, at: float) -> Vehicle:
+    """beam(p) with one joint at ``at`` L of flexibility kappa = the given
+    multiple of L / EI."""
+    v = beam(p)
+    return replace(v, joint_x=[at * 10.0], joint_kappa=[kappa_ei_over_l * 10.0 / 1e7])
+
+
+@pytest.mark.parametrize("p", [30, 60])
+@pytest.mark.parametrize("kappa", [36.0, 1000.0])
+@pytest.mark.parametrize("at", [0.55, 0.79])
+def test_slopes_through_a_soft_joint_are_right_or_flagged(p, kappa, at):
+    """The first p/2 modes of a uniform beam with one soft joint (the
+    flexibility form alone, p < 100) against the finite-element model of
+    lvlib.fem (an independent formulation, accurate for these lower modes:
+    it agrees with 40-digit solutions to about 1e-9 in slope): every mode's
+    slope within 1e-6 of its largest value, or named by an AccuracyWarning.
+
+    Before the shapes were projected onto the elastic modes, the computed
+    eigenvector's stray rigid part (about eps h / lambda_k) put a net force
+    into the inertia loads; its moment does not cancel, and the joint's
+    rotation kappa M(c) carried it into the slopes: up to 6e-5 off, no
+    warning, with the shapes right to 3e-10."""
+    from lvlib.fem import fem_free_free_modes
+
+    v = _beam_with_joint(p, kappa, at)
+    k = p // 2
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        md = free_free_modes(v, k)
+    flagged = _flagged(rec)
+    ref = fem_free_free_modes(v, k)
+    sign = np.sign(np.sum(md.deflection * ref.deflection, axis=1))
+    err = np.abs(md.slope - sign[:, None] * ref.slope).max(axis=1)
+    err /= np.abs(ref.slope).max(axis=1)
+    silent = [i + 1 for i in np.flatnonzero(err > SHAPE_RTOL) if i not in flagged]
+    assert not silent, (silent, err.max())
+
+
+@pytest.mark.parametrize(
+    "vehicle",
+    [
+        _beam_with_joint(40, 1000.0, 0.55),
+        lvlib.load_vehicle(DATA / "three_stage"),
+        lvlib.load_vehicle(DATA / "ram3"),
+    ],
+    ids=["beam-40-soft-joint", "three_stage", "ram3"],
+)
+def test_elastic_modes_carry_no_net_inertia_load(vehicle):
+    """Every elastic mode is M-orthogonal to the rigid ones: the inertia
+    loads omega^2 m y have no net force, sum m y = 0, and no net moment
+    about the centre of gravity, sum m y (x - x_cg) = 0.  Checked for all
+    p - 2 modes to 1e-12 of sum m |y| (and of sum m |y| |x - x_cg|): the
+    rounding of the projection, where the unprojected eigenvectors stray
+    by up to eps h / lambda_k (2e-9 on the beam's upper modes)."""
+    p = vehicle.n_stations
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", AccuracyWarning)
+        md = free_free_modes(vehicle, p - 2)
+    m = vehicle.mass
+    d = vehicle.x - (m @ vehicle.x) / m.sum()
+    my = md.deflection * m[None, :]
+    force = np.abs(my.sum(axis=1)) / np.abs(my).sum(axis=1)
+    moment = np.abs(my @ d) / (np.abs(my) @ np.abs(d))
+    assert force.max() < 1e-12, force.max()
+    assert moment.max() < 1e-12, moment.max()
