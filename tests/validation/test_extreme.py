@@ -662,3 +662,63 @@ def test_elastic_modes_carry_no_net_inertia_load(vehicle):
     moment = np.abs(my @ d) / (np.abs(my) @ np.abs(d))
     assert force.max() < 1e-12, force.max()
     assert moment.max() < 1e-12, moment.max()
+
+
+def _irregular_vehicle(seed: int) -> Vehicle:
+    """A random vehicle harder than tests/strategies.py's: 8 to 60 stations
+    spaced irregularly (gaps 0.05 to 1 times each other), station masses and
+    EI rows spread over up to 3 decades (step or linear EI), up to 4 joints
+    of kappa EI_ref / L between 1e-3 and 1e3."""
+    rng = np.random.default_rng(seed)
+    p = int(rng.integers(8, 61))
+    length = rng.uniform(5.0, 30.0)
+    gaps = rng.uniform(0.05, 1.0, p - 1)
+    x = np.concatenate([[0.0], np.cumsum(gaps)]) * length / gaps.sum()
+    x[-1] = length  # the linear EI table ends there exactly
+    mass = rng.uniform(10.0, 100.0) * 10.0 ** rng.uniform(0.0, rng.uniform(0, 3), p)
+    interpolation = str(rng.choice(["step", "linear"]))
+    ei_x = np.sort(rng.uniform(0.0, length, int(rng.integers(1, 8))))
+    ei_x[0] = 0.0
+    if interpolation == "linear":
+        ei_x = np.append(ei_x, length)
+    ei = 1e6 * 10.0 ** rng.uniform(0.0, rng.uniform(0, 3), ei_x.size)
+    n_joints = int(rng.integers(0, 5))
+    ei_ref = np.sqrt(ei.min() * ei.max())
+    return Vehicle(
+        f"irregular-{seed}",
+        x,
+        mass,
+        ei_x,
+        ei,
+        interpolation,
+        joint_x=rng.uniform(0.0, length, n_joints),
+        joint_kappa=10.0 ** rng.uniform(-3.0, 3.0, n_joints) * length / ei_ref,
+    )
+
+
+@pytest.mark.parametrize("seed", range(24))
+def test_irregular_vehicles_lower_modes_right_or_flagged(seed):
+    """All p - 2 modes of irregular random vehicles; the lower half against
+    the finite-element model (lvlib.fem, independent, accurate there: within
+    1e-9 in slope of 40-digit solutions on such vehicles): frequency within
+    1e-8, deflection and slope within 1e-6 of their largest value, or the
+    mode named by an AccuracyWarning.  (A random campaign of this kind found
+    the unprojected shapes' slope errors, up to 5e-4 with a soft joint.)"""
+    from lvlib.fem import fem_free_free_modes
+
+    v = _irregular_vehicle(seed)
+    p = v.n_stations
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        md = free_free_modes(v, p - 2)
+    flagged = _flagged(rec)
+    k = (p - 2) // 2
+    ref = fem_free_free_modes(v, k)
+    sign = np.sign(np.sum(md.deflection[:k] * ref.deflection, axis=1))
+    e_omega = np.abs(md.omega[:k] / ref.omega - 1.0)
+    e_y = np.abs(md.deflection[:k] - sign[:, None] * ref.deflection).max(axis=1)
+    e_s = np.abs(md.slope[:k] - sign[:, None] * ref.slope).max(axis=1)
+    e_s /= np.abs(ref.slope).max(axis=1)
+    miss = (e_omega > FREQ_RTOL) | (e_y > SHAPE_RTOL) | (e_s > SHAPE_RTOL)
+    silent = [i + 1 for i in np.flatnonzero(miss) if i not in flagged]
+    assert not silent, (silent, e_omega.max(), e_y.max(), e_s.max())
