@@ -632,11 +632,17 @@ def fem_free_free_modes(vehicle: Vehicle, n_modes: int = 3) -> FEMModes:
 
 
 def _dense_shifted(
-    vehicle: Vehicle, n_modes: int, sigma: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    vehicle: Vehicle, n_modes: int, sigma: float, eigenvectors: bool = False
+) -> tuple[np.ndarray, ...]:
     """Lowest n_modes + 2 eigenpairs (rigid modes included, ascending) of the
     dense condensed model with shift ``sigma`` < 0: eigenvalues
-    lambda = omega^2, station deflections and slopes (p, n_modes + 2)."""
+    lambda = omega^2, station deflections and slopes (p, n_modes + 2).
+
+    The full modes come from one more solve with (K - sigma M), which
+    multiplies a lower mode j's share of an upper mode k's error by
+    (lambda_k - sigma) / (lambda_j - sigma); with ``eigenvectors`` the
+    station deflections of the eigenvectors themselves (unit M-norm) are
+    returned as well, fourth, so that a caller can see that growth."""
     model = _assemble(vehicle)
     p, m = vehicle.n_stations, model.mass
     S = model.saddle().toarray()
@@ -659,6 +665,8 @@ def _dense_shifted(
     y = z / sq[:, None]
     # full mode: (K - sigma M) u = (lambda - sigma) M u
     full = U @ (m[:, None] * y) * (lam - sigma)[None, :]
+    if eigenvectors:
+        return lam, full[model.w_st], full[model.th_st], y
     return lam, full[model.w_st], full[model.th_st]
 
 

@@ -368,7 +368,9 @@ def free_free_modes(
     1e10, an EI contrast of 1e8, joints with kappa EI/L of 1e6 and 1e14 and
     scales from 1e-150 to 1e150 (tests/validation/test_extreme.py): there
     the returned frequencies are right to 3e-13 and shapes, slopes and
-    moments to 5e-11 of their largest value.
+    moments to 5e-11 of their largest value; and on random vehicles
+    (irregular spacing, masses and EI over up to 5 decades, soft joints)
+    against 35-digit solutions (tests/reference/modes_campaign.py).
     """
     if not isinstance(vehicle, Vehicle):  # a DistributedVehicle: continuous limit
         from .distributed import free_free_modes as continuous_modes
@@ -481,14 +483,7 @@ def _flexibility_modes(vehicle, sc, R, W, n_modes, solve):
     omega = 1.0 / np.sqrt(lam)
     sq = np.sqrt(m)
     y = z / sq[:, None]
-    # An elastic mode carries no net inertia force or moment (R^T M y = 0).
-    # The computed z strays into H's null space (the rigid modes) by about
-    # eps h / lambda_k, and the loads of that rigid part, unlike those of a
-    # mode, do not cancel in the moment sums: moments off by 5e-8 and slopes
-    # by 2e-6 of their largest values, unflagged, where the shapes were right
-    # to 1e-10 (tests/validation/test_extreme.py).  Removing it, y = Pi y,
-    # leaves an error made of the other elastic modes only.
-    y -= R @ (W.T @ y)
+    _elastic_part(sc, y)  # z strays into H's null space by ~ eps h / lambda_k
     ymax = 1.0 / np.abs(_normalise_columns(y))  # largest |y| before scaling
     # error of the unit modes: at most err_shape / sqrt(m_n) at station n
     dy = np.fmin(err_shape / (sq.min() * ymax), 1.0)
@@ -694,11 +689,21 @@ def _stiffness_fallback(vehicle, sc, bad, omega, y, slope, moment, err_omega, er
         if not np.any(bad & (10.0 * pred < now)):
             return bad, err_omega, err
     shift = sig
+    growth = 0.0
     if p < 150:  # dense finite elements
-        lam, yf, sf = _dense_shifted(scaled, k, shift)
+        lam, yf, sf, ye = _dense_shifted(scaled, k, shift, eigenvectors=True)
         if not np.all(np.abs(lam[:2]) <= 1e-6 * max(abs(shift), abs(lam[2]))):
             return bad, err_omega, err
-        lam, yf, sf = lam[2:], yf[:, 2:], sf[:, 2:]
+        lam, yf, sf, ye = lam[2:], yf[:, 2:], sf[:, 2:], ye[:, 2:]
+        # The full modes (with their slopes) come from one more solve, which
+        # multiplies a lower mode's share of an upper mode's error by the
+        # ratio of their shifted eigenvalues (the top mode's moments 4e-4
+        # off, unflagged, on a vehicle with heavy stations,
+        # tests/validation/test_extreme.py): in exact arithmetic they equal
+        # the eigenvectors, so their difference is error the estimate counts.
+        _elastic_part(sc, ye)
+        _elastic_part(sc, yf, sf)
+        growth = np.abs(yf - ye)
     else:  # sparse, its own shifts and residual check
         try:
             fm = sparse_free_free_modes(scaled, k)
@@ -714,7 +719,9 @@ def _stiffness_fallback(vehicle, sc, bad, omega, y, slope, moment, err_omega, er
             lam > 0, 0.5 * _SAFETY * _EPS * (lam - shift) ** 2 / (-shift * lam), 1.0
         )
     es = np.fmin(_SAFETY * _EPS * (-1.0 / shift) / gap, 1.0)
-    dy = es[None, :] / (np.sqrt(sc.m)[:, None] * np.abs(yf).max(axis=0)[None, :])
+    if p >= 150:
+        _elastic_part(sc, yf, sf)
+    dy = (es[None, :] / np.sqrt(sc.m)[:, None] + growth) / np.abs(yf).max(axis=0)
     cols = np.arange(k)
     big = np.argmax(np.abs(yf), axis=0)
     before = yf[big, cols].copy()
@@ -855,6 +862,8 @@ def _stiffness_candidates(sc, lam, z, gap, kscale, theta, e_theta, e_mix, moment
     eo = 0.5 * _SAFETY * _EPS * kscale / lam
     es = np.fmin(_SAFETY * _EPS * kscale / gap, 1.0)
     ys = z / sq[:, None]
+    theta = theta.copy()
+    _elastic_part(sc, ys, theta)
     scale = _normalise_columns(ys)
     # error of the unit modes: at most es / sqrt(m_n) times the scale at n
     dy = np.fmin(es * np.abs(scale) / sq.min(), 1.0)
@@ -1087,12 +1096,33 @@ def _normalise_columns(y: np.ndarray) -> np.ndarray:
     return scale
 
 
+def _elastic_part(sc: _Scaled, y: np.ndarray, slope: np.ndarray | None = None) -> None:
+    """Remove, in place, the rigid-body part of computed mode shapes y (p, k)
+    and its rotation from their slopes: y <- Pi y = y - R W^T y.
+
+    An elastic mode carries no net inertia force or moment (R^T M y = 0).
+    A computed eigenvector strays into the rigid modes (the flexibility
+    form's null space, the shifted stiffness form's dominant pair) by round-
+    off, and the loads of that rigid part, unlike those of the other modes,
+    do not cancel in the moment sums: found by tests/reference/
+    modes_campaign.py, slopes 5e-4 off through a soft joint and moments 4e-4
+    off on a vehicle with heavy stations, unflagged, where the shapes were
+    right to 1e-9.  What remains of the error is made of elastic modes."""
+    R, W = rigid_body_basis(sc.ic.x, sc.m)
+    c = W.T @ y  # translation and pitch (about the c.g.) of each column
+    y -= R @ c
+    if slope is not None:
+        slope -= c[1][None, :]
+
+
 def _modes_from(vehicle: Vehicle, omega, y, slope) -> Modes:
     """Result of the sparse path (y, slope of shape (k, p)): add the moments,
     summed from the nearer free end, in nondimensional units."""
     sc = _scaled(vehicle)
     om = omega / _factors(sc)[0]
-    yt = y.T
+    yt, st = y.T.copy(), slope.T * sc.length
+    _elastic_part(sc, yt, st)
+    st *= _normalise_columns(yt)[None, :]  # max |y| = 1 again, slopes alike
     F = yt * sc.m[:, None] * (om**2)[None, :]
     moment, _ = _moments(sc.ic.x, F, 4.0 * _EPS * np.abs(F))
-    return _physical(vehicle, sc, om, yt, slope.T * sc.length, moment)
+    return _physical(vehicle, sc, om, yt, st, moment)

@@ -722,3 +722,34 @@ def test_irregular_vehicles_lower_modes_right_or_flagged(seed):
     miss = (e_omega > FREQ_RTOL) | (e_y > SHAPE_RTOL) | (e_s > SHAPE_RTOL)
     silent = [i + 1 for i in np.flatnonzero(miss) if i not in flagged]
     assert not silent, (silent, e_omega.max(), e_y.max(), e_s.max())
+
+
+def test_heavy_stations_all_modes_right_or_flagged():
+    """All 12 modes of a 14-station vehicle with two stations 1e4 times
+    heavier than the lightest and three joints, against the 60-digit
+    solution: within the contract or named by an AccuracyWarning.
+
+    The upper modes come from the shift-inverted stiffness form.  Its full
+    modes were formed by one more solve with K - sigma M, which multiplies a
+    lower mode's share of an upper mode's error by the ratio of their shifted
+    eigenvalues, and their moments from the inertia loads at omega_k, which
+    multiplies it by (omega_k / omega_j)^2 again; together with the
+    eigenvectors' stray rigid part, the top mode's moments were 2e-4 off
+    (and mode 4's slopes 1e-5), unflagged.  (Found by
+    tests/reference/modes_campaign.py, vehicle extreme-96, rounded here.)"""
+    v = Vehicle(
+        "heavy stations",
+        [0, 0.521, 0.699, 1.427, 1.595, 2.062, 2.587, 3.266, 3.404, 3.479, 4.091]
+        + [4.552, 4.963, 5.725],
+        [2410, 711000, 524, 5020, 155, 16100, 2100, 69.6, 23.0, 543000, 18600]
+        + [35.7, 23000, 782],
+        [0, 2.30, 3.08, 4.05],
+        [6.52e7, 5.72e7, 2.85e8, 1.67e7],
+        "step",
+        joint_x=[4.07, 1.11, 2.54],
+        joint_kappa=[2.43e-3, 4.41e-6, 4.59e-6],
+    )
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        md = free_free_modes(v, 12)
+    _check(md, reference_modes(v, 12), _flagged(rec), v.name)
