@@ -639,10 +639,11 @@ def test_slopes_through_a_soft_joint_are_right_or_flagged(p, kappa, at):
     "vehicle",
     [
         _beam_with_joint(40, 1000.0, 0.55),
+        _beam_with_joint(200, 36.0, 0.55),  # the split between the two forms
         lvlib.load_vehicle(DATA / "three_stage"),
         lvlib.load_vehicle(DATA / "ram3"),
     ],
-    ids=["beam-40-soft-joint", "three_stage", "ram3"],
+    ids=["beam-40-soft-joint", "beam-200-split", "three_stage", "ram3"],
 )
 def test_elastic_modes_carry_no_net_inertia_load(vehicle):
     """Every elastic mode is M-orthogonal to the rigid ones: the inertia
