@@ -23,7 +23,19 @@ every folded solution opened first:
 * display equations fit the text column: none wider at 1400 px, at most 10 %
   of them at 390 px (the typeset math's width against its block's width);
 * no cell output or table is wider than the column at 1400 px (its right edge
-  beyond the article's content box, or a scroll width beyond its own width).
+  beyond the article's content box, or a scroll width beyond its own width);
+* every visible text is at least 4.5:1 against the colours behind it (WCAG
+  AA; its ancestors' background colours blended, opacity and filters not
+  counted).
+
+``test_page_dark_mode`` loads each page at 1400 px in dark mode (as the
+navbar's light/dark switch leaves it, in localStorage) and asserts the same
+rendering checks, the same contrast, and that every figure image sits on an
+opaque white backing with no padding frame (the PNGs are drawn on white).
+``test_figures_legible_on_phone`` asserts that at 390 px every figure image is
+drawn at 0.48 of its PNG width or more: 11 pt text (the smallest the book's
+figures use) at 150 dpi then shows at 11 CSS px or more; pages listed in
+``PHONE_FIGURES_PENDING`` are strict expected failures.
 
 Chromium is Debian's ``/usr/bin/chromium`` (``apt-get install chromium``),
 driven through the DevTools protocol over a WebSocket (``websocket-client``).
@@ -31,7 +43,8 @@ Without a build (``make book``) or a browser the tests are skipped, unless
 ``LVLIB_REQUIRE_BROWSER=1`` is set (``.ci/run`` sets it), which turns a skip
 into a failure. ``LVLIB_CHROMIUM`` overrides the browser path;
 ``LVLIB_SCREENSHOTS=<dir>`` saves a PNG of each page and width there for a human to
-look at (the whole page, screen-high slices pasted together by Chromium).
+look at (the whole page, screen-high slices pasted together by Chromium; the
+dark-mode ones as ``<page>-1400-dark.png``).
 Chapters listed in ``book_contract.PENDING_REWRITE`` are strict expected
 failures of ``test_page_accessible``.
 """
@@ -79,6 +92,30 @@ PAGE_TIMEOUT = 30.0  # s, load + MathJax typesetting of one page
 WIDTHS = (1400, 390)  # CSS px: a desktop window and a phone
 MIN_ALT = 20  # characters of alt text, at least
 MAX_WIDE_EQUATIONS_PHONE = 0.10  # fraction of display equations at 390 px
+MIN_CONTRAST = 4.5  # WCAG 2 level AA for body text: text against its background
+# Figures are 150 dpi PNGs whose smallest text is 11 pt (lvlib.plotting's
+# book_style; tests/book/test_figures.py checks the diagrams): 11 pt is
+# 11/72 * 150 = 22.9 PNG px, so a figure drawn at 0.48 of its PNG width or
+# more shows that text at 11 CSS px or more.
+MIN_FIGURE_SCALE_PHONE = 0.48
+MIN_BACKING = 0.9  # relative luminance of a figure's backing in dark mode
+
+#: Pages whose figures are still drawn for the desktop only (wide figures,
+#: 7 to 8 pt legends): their phone check is a strict expected failure, so a
+#: page must leave this list once its figures are redrawn.
+PHONE_FIGURES_PENDING: frozenset[str] = frozenset(
+    {
+        "intro",
+        "02_influence",
+        "03_vibration",
+        "04_three_stage",
+        "05_divergence",
+        "06_ram3",
+        "07_verification",
+        "08_uncertainty",
+        "09_lar12004",
+    }
+)
 
 
 def _skip_or_fail(reason: str) -> None:
@@ -272,7 +309,75 @@ INSPECT_JS = r"""
       }
       return {over: over, text: el.textContent.trim().slice(0, 60)};
     });
+  // text contrast (WCAG): each visible text's colour against the colours
+  // painted behind it (the background colours of its ancestors, blended);
+  // the lowest ratio per kind of element, lowest first
+  const rgba = s => {
+    const m = s.match(/rgba?\(([^)]+)\)/);
+    if (!m) return null;
+    const v = m[1].split(/[ ,\/]+/).filter(Boolean).map(Number);
+    return [v[0], v[1], v[2], v.length > 3 ? v[3] : 1];
+  };
+  const over = (top, below) => [0, 1, 2].map(
+      i => top[i] * top[3] + below[i] * (1 - top[3])).concat([1]);
+  const luminance = c => {
+    const f = x => (x /= 255) <= 0.03928 ? x / 12.92 : ((x + 0.055) / 1.055) ** 2.4;
+    return 0.2126 * f(c[0]) + 0.7152 * f(c[1]) + 0.0722 * f(c[2]);
+  };
+  const backdrop = el => {
+    const layers = [];
+    for (let e = el; e; e = e.parentElement) {
+      const c = rgba(getComputedStyle(e).backgroundColor);
+      if (c && c[3] > 0) { layers.push(c); if (c[3] >= 1) break; }
+    }
+    // the canvas behind the page: the root's colour, white if none
+    return layers.reverse().reduce((acc, c) => over(c, acc), [255, 255, 255, 1]);
+  };
+  const css = c => "rgb(" + c.slice(0, 3).map(Math.round).join(",") + ")";
+  const lowest = new Map();
+  const shown = {opacityProperty: true, visibilityProperty: true};
+  const texts = document.createTreeWalker(document.body, NodeFilter.SHOW_TEXT);
+  for (let node = texts.nextNode(); node; node = texts.nextNode()) {
+    const el = node.parentElement;
+    if (!node.nodeValue.trim() || !el || el.closest("script, style, noscript") ||
+        !el.checkVisibility(shown)) continue;
+    const bg = backdrop(el);
+    const fg = over(rgba(getComputedStyle(el).color), bg);
+    const [hi, lo] = [luminance(fg), luminance(bg)].sort((a, b) => b - a);
+    const ratio = (hi + 0.05) / (lo + 0.05);
+    const parent = el.parentElement;
+    const where = [el, parent].filter(Boolean).map(
+        e => [e.tagName.toLowerCase(), ...[...e.classList].slice(0, 2)].join("."))
+        .reverse().join(" > ");
+    const seen = lowest.get(where);
+    if (!seen || ratio < seen.ratio) {
+      lowest.set(where, {ratio: ratio, where: where, color: css(fg),
+                         background: css(bg),
+                         text: node.nodeValue.trim().slice(0, 50)});
+    }
+  }
+  const contrast = [...lowest.values()].sort((a, b) => a.ratio - b.ratio).slice(0, 30);
+  // the figures of the cell outputs: drawn size against the PNG's own
+  const plots = [...document.querySelectorAll("div.cell_output img")]
+    .filter(img => img.checkVisibility())
+    .map(img => {
+      const s = getComputedStyle(img);
+      const pad = parseFloat(s.paddingLeft) + parseFloat(s.paddingRight);
+      return {
+        file: file(img.currentSrc || img.src),
+        natural: img.naturalWidth,
+        shown: img.getBoundingClientRect().width - pad -
+               parseFloat(s.borderLeftWidth) - parseFloat(s.borderRightWidth),
+        padding: pad,
+        background: css(rgba(s.backgroundColor) || [0, 0, 0, 0]),
+        opaque: (rgba(s.backgroundColor) || [0, 0, 0, 0])[3] >= 1,
+        backing: luminance(rgba(s.backgroundColor) || [0, 0, 0, 0]),
+      };
+    });
   return {
+    theme: document.documentElement.dataset.theme || "",
+    contrast: contrast,
+    plots: plots,
     mathjax: !!(window.MathJax && MathJax.version),
     math: math.length,
     untypeset: math.filter(m => !m.querySelector("mjx-container"))
@@ -373,6 +478,7 @@ def layout_problems(found: dict, width: int) -> list[str]:
             f"{len(wide)} of {len(eqs)} display equations wider than the column "
             f"(at most {MAX_WIDE_EQUATIONS_PHONE:.0%} allowed): " + detail
         )
+    problems += contrast_problems(found)
     if width >= 1000:
         problems += [
             f"output wider than the column by {o['over']:.0f} px: {o['text']!r}"
@@ -382,10 +488,66 @@ def layout_problems(found: dict, width: int) -> list[str]:
     return problems
 
 
+def contrast_problems(found: dict) -> list[str]:
+    """Text whose colour is less than MIN_CONTRAST against its background."""
+    return [
+        f"text at {c['ratio']:.2f}:1 contrast ({c['color']} on {c['background']}) "
+        f"in {c['where']}: {c['text']!r}"
+        for c in found["contrast"]
+        if c["ratio"] < MIN_CONTRAST
+    ]
+
+
+def dark_problems(found: dict) -> list[str]:
+    """Problems of a page shown in dark mode: the theme must be dark, its
+    text readable, and each figure (a PNG drawn on white) on a white backing
+    with no frame around it."""
+    if found["theme"] != "dark":
+        return [f"page shows the {found['theme']!r} theme, not the dark one"]
+    problems = contrast_problems(found)
+    for plot in found["plots"]:
+        if not plot["opaque"] or plot["backing"] < MIN_BACKING:
+            problems.append(
+                f"figure {plot['file']} on a {plot['background']} backing "
+                f"(luminance {plot['backing']:.2f} < {MIN_BACKING})"
+            )
+        if plot["padding"] > 1:
+            problems.append(
+                f"figure {plot['file']} framed by {plot['padding']:.0f} px of padding"
+            )
+    return problems
+
+
+def phone_figure_problems(found: dict) -> list[str]:
+    """Figures drawn at less than MIN_FIGURE_SCALE_PHONE of their PNG width."""
+    return [
+        f"figure {p['file']} drawn at {p['shown'] / p['natural']:.2f} of its "
+        f"{p['natural']} px (< {MIN_FIGURE_SCALE_PHONE}): 11 pt text at "
+        f"{p['shown'] / p['natural'] * 11 / 72 * 150:.1f} CSS px"
+        for p in found["plots"]
+        if p["natural"] and p["shown"] / p["natural"] < MIN_FIGURE_SCALE_PHONE
+    ]
+
+
 def inspect_page(
-    browser: DevTools, url: str, width: int = WIDTHS[0], screenshot: Path | None = None
+    browser: DevTools,
+    url: str,
+    width: int = WIDTHS[0],
+    screenshot: Path | None = None,
+    mode: str = "light",
 ) -> tuple[list[str], dict]:
-    """Load `url` at `width` CSS px; return (rendering problems, raw findings)."""
+    """Load `url` at `width` CSS px in colour `mode`; return (rendering
+    problems, raw findings).
+
+    The mode is set as a reader's press of the navbar's light/dark switch
+    leaves it: pydata-sphinx-theme keeps the choice in localStorage (keys
+    "mode" and "theme", both "dark" after a press for dark) and applies it
+    before the page is drawn.  Both are written there before each load, so
+    that a page never inherits the previous one's mode (with "theme" left at
+    the previous page's, the page would start light and fade to dark).
+    """
+    if mode not in ("light", "dark"):
+        raise ValueError(f"mode must be 'light' or 'dark', not {mode!r}")
     browser.call(
         "Emulation.setDeviceMetricsOverride",
         width=width,
@@ -394,8 +556,16 @@ def inspect_page(
         mobile=width < 600,
     )
     browser.events.clear()
-    browser.call("Page.navigate", url=url)
-    browser.wait_for("Page.loadEventFired")
+    script = browser.call(
+        "Page.addScriptToEvaluateOnNewDocument",
+        source=f"localStorage.setItem('mode', '{mode}');"
+        f"localStorage.setItem('theme', '{mode}');",
+    )["identifier"]
+    try:
+        browser.call("Page.navigate", url=url)
+        browser.wait_for("Page.loadEventFired")
+    finally:
+        browser.call("Page.removeScriptToEvaluateOnNewDocument", identifier=script)
     result = browser.call(
         "Runtime.evaluate",
         expression=INSPECT_JS,
@@ -493,6 +663,46 @@ def test_page_accessible(page: str, width: int, site: str, browser: DevTools) ->
     assert not problems, f"{page}.html at {width} px:\n  " + "\n  ".join(problems)
 
 
+@pytest.mark.parametrize("page", PAGES)
+def test_page_dark_mode(page: str, site: str, browser: DevTools) -> None:
+    """The page in dark mode (at the desktop width: the colours do not depend
+    on it) renders, its text is readable and its figures sit on white."""
+    html = HTML / f"{page}.html"
+    if not html.is_file():
+        pytest.fail(f"{page} is in _toc.yml but {html} was not built")
+    shots = os.environ.get("LVLIB_SCREENSHOTS")
+    shot = Path(shots) / f"{page}-{WIDTHS[0]}-dark.png" if shots else None
+    problems, found = inspect_page(
+        browser, f"{site}/{page}.html", WIDTHS[0], shot, mode="dark"
+    )
+    assert found, problems
+    problems += dark_problems(found)
+    assert not problems, f"{page}.html in dark mode:\n  " + "\n  ".join(problems)
+
+
+@pytest.mark.parametrize(
+    "page",
+    [
+        pytest.param(
+            page,
+            marks=pytest.mark.xfail(
+                reason="figures not yet redrawn for a phone", strict=True
+            ),
+        )
+        if page in PHONE_FIGURES_PENDING
+        else page
+        for page in PAGES
+    ],
+)
+def test_figures_legible_on_phone(page: str, site: str, browser: DevTools) -> None:
+    """At 390 px every figure is drawn at MIN_FIGURE_SCALE_PHONE of its PNG
+    width or more, so that its smallest text is 11 CSS px or more."""
+    rendering, found = _inspect(browser, site, page, WIDTHS[-1])
+    assert found, rendering
+    problems = phone_figure_problems(found)
+    assert not problems, f"{page}.html at {WIDTHS[-1]} px:\n  " + "\n  ".join(problems)
+
+
 BROKEN_PAGE = """<!DOCTYPE html>
 <html><head><meta charset="utf-8"><link rel="icon" href="data:,"></head><body>
 <p>Display math left as source: $$\\omega^2$$ and inline $\\omega$.</p>
@@ -577,3 +787,49 @@ def test_inspection_catches_layout_faults(
     # at 390 px one of two wide equations is 50 % > 10 %; outputs are not checked
     assert "display equations wider than the column (at most 10% allowed)" in phone
     assert "output wider" not in phone
+
+
+# A page made to look like the book in dark mode, with the faults found there:
+# a table caption in the theme's muted grey on myst-nb's light slab (1.7:1)
+# and a figure framed in grey padding; and a figure too wide for a phone.
+DARK_PAGE = """<!DOCTYPE html>
+<html data-theme="dark"><head><meta charset="utf-8"><link rel="icon" href="data:,">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<style>body {{ background: #121212; color: #ced6dd; margin: 0; }}
+article {{ padding: 0 24px; }} img {{ max-width: 100%; }}</style></head>
+<body><article class="bd-article">
+<p>Body text that is readable.</p>
+<div class="cell_output"><div class="text_html"
+  style="background: #ced6dd; color: #1e1e1e; padding: 8px">
+<table><caption style="color: #9ca4af">A caption that cannot be read</caption>
+<tr><td>1.0</td></tr></table></div></div>
+<div class="cell_output"><img src="{png}" alt="a figure in a grey frame"
+  style="background: #ced6dd; padding: 8px"></div>
+</article></body></html>
+"""
+
+
+def test_inspection_catches_dark_mode_faults(browser: DevTools, tmp_path: Path) -> None:
+    """The dark-mode and phone checks fail on a page made to break them."""
+    from PIL import Image  # pillow, a dependency of matplotlib
+
+    # a "figure" 1000 px wide, as a 6.7 in wide figure at 150 dpi
+    Image.new("RGB", (1000, 400), "white").save(tmp_path / "figure-file.png")
+    (tmp_path / "dark.html").write_text(
+        DARK_PAGE.format(png="figure-file.png"), encoding="utf-8"
+    )
+    with make_pdf.serve(tmp_path) as url:
+        rendering, found = inspect_page(browser, f"{url}/dark.html", 1400, mode="dark")
+        assert not rendering, rendering
+        phone = inspect_page(browser, f"{url}/dark.html", 390)[1]
+    dark = "\n".join(dark_problems(found))
+    assert "A caption that cannot be read" in dark
+    assert "text at 1.7" in dark and "Body text" not in dark
+    assert "figure figure-file.png on a rgb(206,214,221) backing" in dark
+    assert "framed by 16 px of padding" in dark
+    # light mode asked for, but the page is dark whatever the theme says
+    assert dark_problems({**found, "theme": "light"})[0].startswith("page shows")
+    # 1000 px drawn 342 px wide (390 - 2 * 24): 0.34 < 0.48
+    assert "figure figure-file.png drawn at 0.34 of its 1000 px" in "\n".join(
+        phone_figure_problems(phone)
+    )
