@@ -106,7 +106,7 @@ def _finish(ax: Axes, xlim, ylim) -> None:
     ax.axis("off")
 
 
-def draw_discrete_mass_system(ax: Axes, *, fontsize: float = 13) -> list:
+def draw_discrete_mass_system(ax: Axes, *, fontsize: float = 12) -> list:
     """The discrete-mass vehicle (counterpart of the paper's Figure 1).
 
     Stations r = 0, 1, 2, ..., r, ..., p-1 from the tail (x = 0) to the nose;
@@ -139,10 +139,10 @@ def draw_discrete_mass_system(ax: Axes, *, fontsize: float = 13) -> list:
     out = ax.plot([-0.3, xs[-1] + 0.3], [0, 0], color="0.55", lw=1.0, ls="--")
     out.append(
         ax.text(
-            xs[-1] + 0.6,
+            xs[-1] + 0.55,
             0.0,
             "undeformed\naxis",
-            fontsize=fs - 2,
+            fontsize=fs - 1,
             va="center",
             color="0.35",
         )
@@ -150,15 +150,16 @@ def draw_discrete_mass_system(ax: Axes, *, fontsize: float = 13) -> list:
     out += ax.plot(xx, y(xx), color=INK, lw=2.2)
     for xr, name in zip(xs, names, strict=True):
         yr = y(xr)
-        out.append(ax.plot([xr], [yr], "o", ms=13, color=INK, zorder=4)[0])
+        out.append(ax.plot([xr], [yr], "o", ms=12, color=INK, zorder=4)[0])
+        last = name == names[-1]  # m_{p-1} below and right: "nose" is above
         out.append(
             ax.text(
-                xr - 0.15,
-                yr + 0.22,
+                xr + 0.3 if last else xr - 0.15,
+                yr - 0.2 if last else yr + 0.22,
                 f"$m_{{{name}}}$",
                 fontsize=fs,
-                va="bottom",
-                ha="right",
+                va="top" if last else "bottom",
+                ha="left" if last else "right",
             )
         )
         out += ax.plot([xr, xr], [0, -0.12], color="0.4", lw=1.0)
@@ -169,48 +170,48 @@ def draw_discrete_mass_system(ax: Axes, *, fontsize: float = 13) -> list:
         out.append(ax.text(gap, y(gap) + 0.25, "...", fontsize=fs, ha="center"))
     out.append(
         ax.text(
-            -0.5, -0.25, "station", fontsize=fs - 2, color="0.35", ha="right", va="top"
+            -0.5, -0.25, "station", fontsize=fs - 1, color="0.35", ha="right", va="top"
         )
     )
 
-    # station r: its deflection and its load
+    # station r: its deflection (dimensioned on its right) and its load
     xr, yr = xs[3], y(xs[3])
     out += _dimension(
-        ax, (xr - 0.45, 0.0), (xr - 0.45, yr), "$y_r$", (-0.3, 0.0), fs=fs
+        ax, (xr + 0.45, 0.0), (xr + 0.45, yr), "$y_r$", (0.35, -0.1), fs=fs
     )
     out.append(_arrow(ax, (xr, yr + 0.2), (xr, yr + 1.25), color=LOAD, lw=2.2))
     out.append(
         ax.text(xr + 0.15, yr + 1.0, "$F_r$", color=LOAD, fontsize=fs + 1, va="center")
     )
-    out += _dimension(ax, (0.0, -1.05), (xr, -1.05), "$x_r$", (0.0, -0.25), fs=fs)
+    out += _dimension(ax, (0.0, -1.05), (xr, -1.05), "$x_r$", (0.0, -0.3), fs=fs)
 
     # station 0: deflection y_0 and slope theta_0 of the tail
     y0 = y(0.0)
-    out += _dimension(ax, (-0.45, 0.0), (-0.45, y0), "$y_0$", (-0.35, 0.0), fs=fs)
+    out += _dimension(ax, (-0.45, 0.0), (-0.45, y0), "$y_0$", (-0.4, 0.0), fs=fs)
     slope = 0.1  # y'(0) of the curve above: the tangent is the true one
-    out += ax.plot([0, 2.8], [y0, y0 + 2.8 * slope], color=GEOM, lw=0.9, ls=":")
-    out += ax.plot([0, 2.8], [y0, y0], color=GEOM, lw=0.9, ls=":")
+    out += ax.plot([0, 4.9], [y0, y0 + 4.9 * slope], color=GEOM, lw=0.9, ls=":")
+    out += ax.plot([0, 4.9], [y0, y0], color=GEOM, lw=0.9, ls=":")
     out += _arc(
         ax,
         (0.0, y0),
-        2.5,
+        4.6,
         0.0,
         np.degrees(np.arctan(slope)),
         r"$\theta_0$",
         fs=fs,
-        pad=1.04,
+        pad=1.03,
     )
 
-    out.append(ax.text(0.0, 2.0, "tail\n(fins)", fontsize=fs - 1, ha="center"))
-    out.append(ax.text(xs[-1], 2.55, "nose", fontsize=fs - 1, ha="center"))
-    out.append(_arrow(ax, (7.2, 3.05), (9.4, 3.05), lw=1.8))
-    out.append(ax.text(7.0, 3.05, "flight", fontsize=fs, ha="right", va="center"))
-    out += _axes_key(ax, (-1.6, 1.5), fs=fs)
-    _finish(ax, (-2.0, 12.0), (-1.6, 3.4))
+    out.append(ax.text(0.0, 1.4, "tail", fontsize=fs, ha="center"))
+    out.append(ax.text(xs[-1], 2.1, "nose", fontsize=fs, ha="center"))
+    out.append(_arrow(ax, (6.9, 3.2), (9.4, 3.2), lw=1.8))
+    out.append(ax.text(6.7, 3.2, "flight", fontsize=fs, ha="right", va="center"))
+    out += _axes_key(ax, (-1.6, 2.3), fs=fs)
+    _finish(ax, (-2.0, 12.0), (-1.7, 3.9))
     return out
 
 
-def draw_joint(ax: Axes, *, fontsize: float = 13) -> list:
+def draw_joint(ax: Axes, *, fontsize: float = 12) -> list:
     """An elastic joint (counterpart of the paper's Figure 2).
 
     Joint j at x = c_j lies between stations r (aft) and r+1 (forward).
@@ -290,13 +291,13 @@ def draw_joint(ax: Axes, *, fontsize: float = 13) -> list:
         )
     out.append(
         ax.text(
-            c + 0.05,
-            yc - 0.85,
+            c + 0.3,
+            yc + 1.1,
             "$M(c_j) > 0$",
             color=LOAD,
             fontsize=fs,
-            ha="center",
-            va="top",
+            ha="left",
+            va="bottom",
         )
     )
     # stations either side and the load forward of the joint
@@ -322,7 +323,7 @@ def draw_joint(ax: Axes, *, fontsize: float = 13) -> list:
             10.3,
             -0.75,
             "a station at $x = c_j$\nbelongs to the aft side",
-            fontsize=fs - 2,
+            fontsize=fs - 1,
             ha="right",
             va="top",
             color="0.3",
@@ -333,7 +334,7 @@ def draw_joint(ax: Axes, *, fontsize: float = 13) -> list:
     return out
 
 
-def draw_element_forces(ax: Axes, *, fontsize: float = 13) -> list:
+def draw_element_forces(ax: Axes, *, fontsize: float = 12) -> list:
     """A deflected station and its loads in flight (the paper's Figure 3).
 
     The reference axis is the body's tangent at station 0.  The element at
@@ -364,12 +365,12 @@ def draw_element_forces(ax: Axes, *, fontsize: float = 13) -> list:
     out = ax.plot([-3.2, 5.4], [0, 0], color="0.55", lw=1.0, ls="--")
     out.append(
         ax.text(
-            5.4,
-            -0.75,
-            "reference axis (tangent at station 0)",
-            fontsize=fs - 2,
+            -3.3,
+            -0.3,
+            "reference\naxis",
+            fontsize=fs - 1,
             color="0.35",
-            ha="right",
+            ha="left",
             va="top",
         )
     )
@@ -385,10 +386,10 @@ def draw_element_forces(ax: Axes, *, fontsize: float = 13) -> list:
     out.append(ax.add_patch(Polygon(corners, closed=True, color="0.8", ec=INK, lw=1.5)))
     out += ax.plot([0, 4.6 * d[0]], [0, 4.6 * d[1]], color=INK, lw=1.0, ls="-.")
     out.append(
-        ax.text(4.7 * d[0], 4.7 * d[1], "element axis", fontsize=fs - 2, va="center")
+        ax.text(4.7 * d[0], 4.7 * d[1], "element axis", fontsize=fs - 1, va="center")
     )
     out.append(ax.plot([0], [0], "o", ms=8, color=INK, zorder=5)[0])
-    out.append(ax.text(-0.5, 0.35, "$m_r$", fontsize=fs, ha="right"))
+    out.append(ax.text(-0.4, -0.45, "$m_r$", fontsize=fs, ha="right", va="top"))
     # velocity: U along the reference axis, v across it
     g = np.radians(rigid)
     tip = (4.2, 4.2 * np.tan(g))
@@ -398,14 +399,20 @@ def draw_element_forces(ax: Axes, *, fontsize: float = 13) -> list:
         _arrow(ax, (tip[0], 0), tip, color=GEOM, lw=1.1, style="-|>", linestyle=":")
     )
     out.append(
-        ax.text(tip[0] + 0.12, tip[1] / 2, "$v$", fontsize=fs, color=GEOM, va="center")
+        ax.text(
+            tip[0] + 0.12, 0.7 * tip[1], "$v$", fontsize=fs, color=GEOM, va="center"
+        )
     )
     out.append(
         ax.text(
-            tip[0] / 2, -0.25, "$U$", fontsize=fs, color=GEOM, ha="center", va="top"
+            tip[0] + 0.1, -0.12, "$U$", fontsize=fs, color=GEOM, ha="left", va="top"
         )
     )
-    out += _arc(ax, (0, 0), 2.0, 0.0, slope, r"$(dy/dx)_r$", fs=fs - 1, pad=1.04)
+    # the slope's label below the axis, clear of the flight path above it
+    arc = _arc(ax, (0, 0), 1.95, 0.0, slope, r"$(dy/dx)_r$", fs=fs, pad=1.0)
+    arc[-1].set_position((1.9, -0.12))
+    arc[-1].set_verticalalignment("top")
+    out += arc
     out += _arc(ax, (0, 0), 3.35, 0.0, rigid, "$v/U$", fs=fs, pad=1.02)
     out += _arc(
         ax, (0, 0), 2.75, slope, rigid, r"$\alpha_r$", color=AERO, fs=fs + 1, pad=1.04
@@ -417,11 +424,12 @@ def draw_element_forces(ax: Axes, *, fontsize: float = 13) -> list:
     out.append(
         ax.text(
             -1.15,
-            1.8,
-            r"inertia $m_r U\dot\gamma$",
+            1.15,
+            "inertia\n" r"$m_r U\dot\gamma$",
             color=LOAD,
             fontsize=fs,
             ha="right",
+            va="center",
         )
     )
     out.append(
@@ -443,14 +451,14 @@ def draw_element_forces(ax: Axes, *, fontsize: float = 13) -> list:
     out.append(_arrow(ax, (px[-2], py[-2]), (px[-1], py[-1]), color="0.45", lw=1.2))
     out.append(
         ax.text(
-            px[-1] + 0.1,
-            py[-1] - 0.15,
+            px[-1] + 0.15,
+            py[-1] - 0.75,
             r"flight path, turning" "\n" r"at $\dot\gamma$ toward the lift",
-            fontsize=fs - 2,
+            fontsize=fs - 1,
             color="0.3",
             va="top",
         )
     )
-    out += _axes_key(ax, (-3.0, 2.2), fs=fs)
+    out += _axes_key(ax, (-3.0, 2.3), fs=fs)
     _finish(ax, (-3.4, 7.4), (-3.2, 3.6))
     return out

@@ -105,7 +105,6 @@ MIN_BACKING = 0.9  # relative luminance of a figure's backing in dark mode
 #: page must leave this list once its figures are redrawn.
 PHONE_FIGURES_PENDING: frozenset[str] = frozenset(
     {
-        "intro",
         "02_influence",
         "03_vibration",
         "04_three_stage",

@@ -121,9 +121,21 @@ def test_diagram_marks_every_symbol(name: str, ax) -> None:
     artists = getattr(diagrams, name)(ax)
     assert artists and all(a.axes is ax for a in artists if hasattr(a, "axes"))
     assert not ax.axison
-    text = " ".join(t.get_text() for t in _texts(artists))
+    # a label broken over two lines still names its phrase
+    text = " ".join(" ".join(t.get_text().split()) for t in _texts(artists))
     missing = [s for s in SYMBOLS[name] if s not in text]
     assert not missing, f"{name} lacks {missing}"
+
+
+@pytest.mark.parametrize("name", sorted(SYMBOLS))
+def test_diagram_text_is_at_least_11_pt(name: str, ax) -> None:
+    """The browser test's phone check (figures drawn at 0.48 of their 150 dpi
+    PNG width or more) gives 11 CSS px for 11 pt text: none may be smaller."""
+    sizes = {
+        t.get_text(): t.get_fontsize() for t in _texts(getattr(diagrams, name)(ax))
+    }
+    small = {k: v for k, v in sizes.items() if v < 11}
+    assert not small, small
 
 
 def test_discrete_mass_directions(ax) -> None:
