@@ -3,10 +3,11 @@
 Nothing here computes physics; each function draws results that the solvers
 returned.  matplotlib is imported lazily so that the solvers do not need it.
 :func:`book_style` sets the book's figure defaults (150 dpi, type sizes that
-stay readable on a phone); every chapter calls it in its first cell.  Curves
-that must be told apart (the modes of :func:`plot_modes`) differ in line
-style and marker as well as in colour.  Text sizes are relative ("small"),
-so they follow :func:`book_style`'s base size.
+stay readable on a phone).  Curves that must be told apart (the modes of
+:func:`plot_modes`) differ in line style and marker as well as in colour.
+Text sizes are relative ("medium", the base size), so they follow the
+notebook's ``font.size``; a figure is legible on a 390 px phone when it is
+at most 4.6 in wide and no text is below 11 pt (tests/book/test_browser.py).
 """
 
 from __future__ import annotations
@@ -32,13 +33,13 @@ __all__ = [
     "plot_static_margin",
 ]
 
-#: The book's matplotlib settings (see :func:`book_style`).  A 6.4 in wide
-#: figure at 150 dpi is 960 px; shown 358 px wide on a 390 px phone, 12 pt
-#: text is still about 10 CSS px tall.
+#: The book's matplotlib settings (see :func:`book_style`).  A 4.6 in wide
+#: figure at 150 dpi is 690 px; shown 342 px wide on a 390 px phone, its
+#: 11 pt text is 11 CSS px tall, its 12 pt text 12 px.
 BOOK_STYLE: dict[str, object] = {
     "figure.dpi": 150,
     "savefig.dpi": 150,
-    "figure.figsize": (6.4, 4.0),
+    "figure.figsize": (4.6, 3.2),
     "figure.constrained_layout.use": True,
     "font.size": 12,
     "axes.titlesize": 13,
@@ -50,6 +51,10 @@ BOOK_STYLE: dict[str, object] = {
     "lines.markersize": 5,
     "axes.grid": False,
 }
+
+#: Colour of the stiffness curve and its axis: a dark orange, 4.6:1 on white
+#: (matplotlib's tab:orange is 2.5:1, too pale for the axis labels).
+EI_COLOUR = "#c45100"
 
 #: Line style and marker of the i-th mode: told apart without colour too.
 MODE_STYLES = (("-", "o"), ("--", "s"), ("-.", "^"), (":", "D"), ("-", "v"))
@@ -67,7 +72,7 @@ def book_style() -> dict[str, object]:
     Call it in a notebook's first cell, after ``import matplotlib.pyplot``
     (the inline backend sets its own defaults when pyplot is imported): PNG
     figures at 150 dpi (``figure.dpi``, which the inline backend uses, and
-    ``savefig.dpi``), a 6.4 in x 4 in figure, a 12 pt base font and
+    ``savefig.dpi``), a 4.6 in x 3.2 in figure, a 12 pt base font and
     constrained layout.
 
     Returns
@@ -110,8 +115,8 @@ def plot_vehicle(ax: Axes, vehicle: Vehicle, *, numbers: bool = True) -> list:
     """
     x, m = vehicle.x, vehicle.mass
     span = float(x[-1] - x[0])
-    # vehicle axis at y = 0, a third of the way up; EI above it, legend below
-    y_lo, y_hi = -1.6, 3.0
+    # vehicle axis at y = 0, 42 % of the way up; EI above it, legend below
+    y_lo, y_hi = -2.2, 3.0
     ax.set_ylim(y_lo, y_hi)
     axis_fraction = -y_lo / (y_hi - y_lo)
     out = [ax.axhline(0.0, color="0.6", lw=1.0, zorder=1)]
@@ -123,7 +128,7 @@ def plot_vehicle(ax: Axes, vehicle: Vehicle, *, numbers: bool = True) -> list:
             s=size,
             color="black",
             zorder=3,
-            label="discrete masses (area ~ mass)",
+            label="masses (area ~ mass)",
         )
     )
     jx = vehicle.joint_x
@@ -154,11 +159,17 @@ def plot_vehicle(ax: Axes, vehicle: Vehicle, *, numbers: bool = True) -> list:
             )
         )
     if numbers:
-        crowded = 0.02 * span
+        # more than 12 stations: every fifth one and the last, so that the
+        # numbers stay legible on a 4.6 in figure
+        named = [
+            r for r in range(x.size) if x.size <= 12 or r % 5 == 0 or r == x.size - 1
+        ]
+        crowded = 0.04 * span
         high = False
-        for r, xr in enumerate(x):
+        for i, r in enumerate(named):
+            xr = x[r]
             # stagger a label that would touch its left neighbour's
-            high = r > 0 and xr - x[r - 1] < crowded and not high
+            high = i > 0 and xr - x[named[i - 1]] < crowded and not high
             lift = 0.5 * np.sqrt(size[r]) + (12 if high else 3)
             out.append(
                 ax.annotate(
@@ -168,19 +179,22 @@ def plot_vehicle(ax: Axes, vehicle: Vehicle, *, numbers: bool = True) -> list:
                     textcoords="offset points",
                     ha="center",
                     va="bottom",
-                    fontsize="x-small",
+                    fontsize="medium",
                 )
             )
+        low = False
         for u, c in enumerate(jx, start=1):
+            # stagger a joint number that would touch its left neighbour's
+            low = u > 1 and c - jx[u - 2] < crowded and not low
             out.append(
                 ax.annotate(
                     str(u),
                     (c, 0.0),
-                    xytext=(0, -12),
+                    xytext=(0, -25 if low else -12),
                     textcoords="offset points",
                     ha="center",
                     va="top",
-                    fontsize="x-small",
+                    fontsize="medium",
                     color="tab:blue",
                 )
             )
@@ -194,14 +208,12 @@ def plot_vehicle(ax: Axes, vehicle: Vehicle, *, numbers: bool = True) -> list:
             xs,
             np.append(ei, ei[-1]),
             where="post",
-            color="tab:orange",
+            color=EI_COLOUR,
             lw=1.4,
-            label="flexural stiffness EI",
+            label="stiffness EI",
         )
     else:
-        ei_lines = twin.plot(
-            ex, ei, color="tab:orange", lw=1.4, label="flexural stiffness EI"
-        )
+        ei_lines = twin.plot(ex, ei, color=EI_COLOUR, lw=1.4, label="stiffness EI")
     out += ei_lines
     twin.set_yscale("log")
     # the EI curve fills the axis fraction 0.5 ... 0.95 (log scale)
@@ -217,16 +229,18 @@ def plot_vehicle(ax: Axes, vehicle: Vehicle, *, numbers: bool = True) -> list:
     twin.minorticks_off()
     if decades.size > 1:
         twin.spines["right"].set_bounds(10.0 ** decades[0], 10.0 ** decades[-1])
-    twin.set_ylabel(r"EI [N m$^2$]", color="tab:orange")
-    twin.tick_params(axis="y", colors="tab:orange")
+    twin.set_ylabel(r"EI [N m$^2$]", color=EI_COLOUR)
+    twin.tick_params(axis="y", colors=EI_COLOUR)
     handles, labels = ax.get_legend_handles_labels()
     legend = ax.legend(
         handles + ei_lines,
         labels + [ei_lines[0].get_label()],
         loc="lower center",
-        ncol=3,
-        fontsize="small",
+        ncol=2,
+        fontsize="medium",
         frameon=False,
+        handletextpad=0.3,
+        columnspacing=1.0,
     )
     for handle in legend.legend_handles:
         if hasattr(handle, "set_sizes"):
@@ -283,7 +297,7 @@ def plot_modes(
     ax.set_xlabel("station position x from the aft end [m]")
     ax.set_ylabel(label)
     if legend:
-        ax.legend(fontsize="small", frameon=False)
+        ax.legend(fontsize="medium", frameon=False)
     return out
 
 
@@ -358,7 +372,7 @@ def plot_stability_index(
             )
     ax.set_xlabel(r"zeroth-panel $C_{N_\alpha}S_0$ [m$^2$/rad]")
     ax.set_ylabel(r"stability index $q/q_{div}$")
-    ax.legend(fontsize="small", frameon=False)
+    ax.legend(fontsize="medium", frameon=False)
     return out
 
 
@@ -431,7 +445,7 @@ def plot_static_margin(
         out.append(
             ax.axhline(
                 max_diameter,
-                color="tab:orange",
+                color=EI_COLOUR,
                 ls="-.",
                 label=f"D$_{{max}}$ = {max_diameter:.3f} m",
             )
@@ -445,12 +459,12 @@ def plot_static_margin(
                 (c0, y),
                 xytext=(6, -12),
                 textcoords="offset points",
-                fontsize="small",
+                fontsize="medium",
             )
         )
     ax.set_xlabel(r"zeroth-panel $C_{N_\alpha}S_0$ [m$^2$/rad]")
     ax.set_ylabel("static margin [m]")
-    ax.legend(fontsize="small", frameon=False)
+    ax.legend(fontsize="medium", frameon=False)
     return out
 
 

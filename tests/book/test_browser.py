@@ -107,7 +107,6 @@ PHONE_FIGURES_PENDING: frozenset[str] = frozenset(
     {
         "02_influence",
         "03_vibration",
-        "04_three_stage",
         "05_divergence",
         "06_ram3",
         "07_verification",
