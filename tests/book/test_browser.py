@@ -105,7 +105,6 @@ MIN_BACKING = 0.9  # relative luminance of a figure's backing in dark mode
 #: page must leave this list once its figures are redrawn.
 PHONE_FIGURES_PENDING: frozenset[str] = frozenset(
     {
-        "05_divergence",
         "06_ram3",
         "07_verification",
         "08_uncertainty",
