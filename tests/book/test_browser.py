@@ -100,17 +100,11 @@ MIN_CONTRAST = 4.5  # WCAG 2 level AA for body text: text against its background
 MIN_FIGURE_SCALE_PHONE = 0.48
 MIN_BACKING = 0.9  # relative luminance of a figure's backing in dark mode
 
-#: Pages whose figures are still drawn for the desktop only (wide figures,
-#: 7 to 8 pt legends): their phone check is a strict expected failure, so a
-#: page must leave this list once its figures are redrawn.
-PHONE_FIGURES_PENDING: frozenset[str] = frozenset(
-    {
-        "06_ram3",
-        "07_verification",
-        "08_uncertainty",
-        "09_lar12004",
-    }
-)
+#: Pages whose figures are still drawn for the desktop only: their phone
+#: check is a strict expected failure, so a page must leave this list once
+#: its figures are redrawn.  Empty: every chapter's figures are drawn 4.6 in
+#: wide (notebook metadata mystnb.image.classes: compact-figure).
+PHONE_FIGURES_PENDING: frozenset[str] = frozenset()
 
 
 def _skip_or_fail(reason: str) -> None:
