@@ -3,6 +3,9 @@
 * ``book_style`` sets PNG figures to at least 150 dpi;
 * ``plot_modes`` draws modes that differ in line style and marker, not only
   in colour (issue 8: Figures 5 to 7 could not be read in grey);
+* every figure of the book's notebooks is drawn for a phone too: at most
+  4.6 in wide, no text below 11 pt, a PNG at most 712 px wide (the browser
+  test measures the same figures in Chromium at 390 px);
 * the three diagrams mark every symbol the chapters use, and their arrows
   point the way the book's sign conventions say (method.md): loads F and
   deflections y along +y, the lift q C_r alpha_r along -y, the inertia load
@@ -13,6 +16,11 @@
 
 from __future__ import annotations
 
+import base64
+import io
+import json
+import re
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -20,7 +28,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
+from book_contract import BOOK, toc_pages  # noqa: E402
 from matplotlib.text import Annotation  # noqa: E402
+from PIL import Image  # noqa: E402
 
 import lvlib  # noqa: E402
 from lvlib import diagrams, plotting  # noqa: E402
@@ -176,3 +186,85 @@ def test_joint_slope_jump_has_the_sign_of_the_moment(ax) -> None:
         for b in (aft, fwd)
     ]
     assert slope[1] > slope[0], "positive moment: the forward part turns up"
+
+
+# ------------------------------------------------- the notebooks' figure cells
+
+#: Widest figure PNG that a 390 px phone (342 px of column) shows at 0.48 of
+#: its size or more, the browser test's MIN_FIGURE_SCALE_PHONE: 11 pt text at
+#: 150 dpi (22.9 px) then stays at 11 CSS px or more.
+MAX_PNG_WIDTH = 712
+SMALL_FONT = re.compile(
+    r"fontsize=(?:(\d+(?:\.\d+)?)\b|\"(xx-small|x-small|small)\")"
+    r"|(?:labelsize|font\.size\"?\]?\s*[=:])\s*(\d+(?:\.\d+)?)"
+)
+
+
+def figure_cell_problems(cell: dict) -> list[str]:
+    """Why a notebook cell's figure would not be legible on a phone."""
+    source = "".join(cell.get("source", ""))
+    problems = []
+    for m in SMALL_FONT.finditer(source):
+        size = m.group(1) or m.group(3)
+        if m.group(2) or (size and float(size) < 11):
+            problems.append(f"text below 11 pt: {m.group(0)}")
+    for m in re.finditer(r"figsize=\((\d+(?:\.\d+)?),", source):
+        if float(m.group(1)) > 4.6:
+            problems.append(f"figure wider than 4.6 in: {m.group(0)}")
+    for out in cell.get("outputs", []):
+        png = out.get("data", {}).get("image/png")
+        if png:
+            width = Image.open(io.BytesIO(base64.b64decode(png))).size[0]
+            if width > MAX_PNG_WIDTH:
+                problems.append(f"PNG {width} px wide > {MAX_PNG_WIDTH}")
+            image = cell.get("metadata", {}).get("mystnb", {}).get("image", {})
+            if "compact-figure" not in str(image.get("classes", "")):
+                problems.append("figure without the compact-figure class")
+    return problems
+
+
+def test_figure_cell_check_catches_a_desktop_figure() -> None:
+    png = io.BytesIO()
+    Image.new("RGB", (1000, 400), "white").save(png, format="PNG")
+    cell = {
+        "source": "fig, ax = plt.subplots(figsize=(8, 4))\nax.legend(fontsize=8)\n"
+        'ax.set_title("t", fontsize="small")\nplt.rcParams["font.size"] = 10',
+        "metadata": {"mystnb": {"image": {"alt": "a figure"}}},
+        "outputs": [{"data": {"image/png": base64.b64encode(png.getvalue())}}],
+    }
+    problems = "\n".join(figure_cell_problems(cell))
+    for expected in (
+        "fontsize=8",
+        'fontsize="small"',
+        'font.size"] = 10',
+        "figsize=(8,",
+        "PNG 1000 px wide",
+        "without the compact-figure class",
+    ):
+        assert expected in problems, (expected, problems)
+    good = "fig, ax = plt.subplots(figsize=(4.6, 4))\nax.legend(fontsize=11)"
+    assert not figure_cell_problems({"source": good})
+
+
+@pytest.mark.parametrize(
+    "page", [p for p in toc_pages() if (BOOK / f"{p}.ipynb").is_file()]
+)
+def test_notebook_figures_fit_a_phone(page: str) -> None:
+    """Every figure cell of the book: 4.6 in wide at most, no text below
+    11 pt, its stored PNG at most MAX_PNG_WIDTH px wide, and the
+    compact-figure class that keeps it at its old size on a wide screen."""
+    notebook = json.loads((BOOK / f"{page}.ipynb").read_text(encoding="utf-8"))
+    problems = [
+        f"cell {i}: {p}"
+        for i, cell in enumerate(notebook["cells"])
+        if cell["cell_type"] == "code"
+        for p in figure_cell_problems(cell)
+    ]
+    sources = "".join(
+        "".join(c["source"]) for c in notebook["cells"] if c["cell_type"] == "code"
+    )
+    has_png = '"image/png"' in json.dumps(notebook["cells"])
+    base = re.search(r"font\.size\"?\]?\s*[=:]\s*(\d+)", sources)
+    if has_png and "book_style()" not in sources and not base:
+        problems.append("matplotlib's base font (10 pt) left as it is: set font.size")
+    assert not problems, "\n".join(problems)
