@@ -53,7 +53,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 import stability  # noqa: E402  (benchmarks/stability.py)
 
 try:  # benchmarks/small_modes.py: modes at paper scale (may be absent)
-    from small_modes import bench_small_modes
+    from small_modes import bench_small_modes, numpy_call_costs
 except ImportError:
     bench_small_modes = None
 
@@ -765,6 +765,7 @@ def bench_stability(log) -> dict:
     if bench_small_modes is not None:
         log("-- modes at paper scale (benchmarks/small_modes.py)")
         out["small_modes"] = bench_small_modes()
+        out["small_modes"]["numpy"] = numpy_call_costs()
     return out
 
 
@@ -825,11 +826,20 @@ def stability_rows(stab, timing_row, plain_row) -> None:
                 info=True,
             )
     for p, d in (stab.get("small_modes") or {}).items():
+        if not isinstance(p, int):
+            continue
         plain_row(
             f"all modes, p = {p}: lvlib / bare eigh (benchmarks/small_modes.py)",
             f"{d['ratio']:.2f}",
             "<= 2",
             verdict(d["ratio"] <= 2),
+        )
+        plain_row(
+            f"p = {p}: the stages every all-modes call needs, without slopes, "
+            "moments and estimates / bare eigh (info)",
+            f"{d['floor_ratio']:.2f}",
+            "-",
+            "info",
         )
 
 
@@ -873,7 +883,8 @@ def stability_section(stab) -> list[str]:
             + ", ".join(f"{k} {fmt_t(med(ts))}" for k, ts in t.items())
             + f"; stacked calls (count, shape): {d['shapes']}"
         )
-    small = stab.get("small_modes") or {}
+    small = dict(stab.get("small_modes") or {})
+    costs = small.pop("numpy", {})
     if small:
         L.append(
             "\nPaper-scale all modes (benchmarks/small_modes.py), medians per "
@@ -895,6 +906,13 @@ def stability_section(stab) -> list[str]:
                 + " | ".join(fmt_t(small[p]["parts"][name]) for p in ps)
                 + " |"
             )
+    if costs:
+        L.append(
+            "\nAt this size a call's cost is the number of numpy operations it "
+            "makes, not their size.  Seconds per operation on (22, 20) arrays "
+            "(best of 5):\n"
+        )
+        L.append(", ".join(f"`{k}` {t * 1e6:.1f} us" for k, t in costs.items()))
     L.append("")
     return L
 

@@ -88,7 +88,48 @@ def _parts(v: lvlib.Vehicle, H: np.ndarray) -> dict:
             v, sc, R, W, p - 2, _eig_dense
         ),
         "SI units and the Modes object": lambda: _physical(v, sc, *res[:4]),
+        FLOOR: lambda: _floor(v),
     }
+
+
+#: The stages every all-modes call needs, run in sequence: a lower bound on
+#: any implementation of the call in numpy/scipy (issue 11's target is 2 x
+#: bare eigh; these alone take about that).
+FLOOR = "model, assembly, LAPACK, SI in sequence (no slopes, moments, estimates)"
+
+
+def _floor(v: lvlib.Vehicle):
+    """The influence integrals, H and its LAPACK eigensolution, and the
+    Modes object in SI, with none of the slopes, moments and round-off
+    estimates (the slope and moment arrays are the shapes, reused)."""
+    sc = _scaled(v)
+    R, W = rigid_body_basis(sc.ic.x, sc.m)
+    lam, z = _eig_dense(sc.ic, sc.m, R, W, v.n_stations - 2)
+    y = z / np.sqrt(sc.m)[:, None]
+    return _physical(v, sc, 1.0 / np.sqrt(lam), y, y, y)
+
+
+def numpy_call_costs(p: int = 22, calls: int = 2000) -> dict[str, float]:
+    """Seconds per call of typical numpy operations on (p, p - 2) arrays,
+    the size of every array in an all-modes call at paper scale: there the
+    cost of the call is the number of such operations, not their size."""
+    rng = np.random.default_rng(1)
+    a, b = rng.random((p, p - 2)), rng.random((p, p - 2))
+    sq, idx = rng.random((p, p)), np.arange(p - 2)
+    ops = {
+        "a * b (ufunc)": lambda: a * b,
+        "cumsum(a, axis=0)": lambda: np.cumsum(a, axis=0),
+        "abs(a).max(axis=0)": lambda: np.abs(a).max(axis=0),
+        "where(a > b, a, b)": lambda: np.where(a > b, a, b),
+        "sq @ a (matmul)": lambda: sq @ a,
+        "a[idx] (fancy index)": lambda: a[idx],
+        "concatenate([a, b], axis=1)": lambda: np.concatenate([a, b], axis=1),
+    }
+    out = {}
+    for name, f in ops.items():
+        f()
+        out[name] = min(_per_call(f, calls) for _ in range(5))
+    return out
 
 
 def bench_small_modes(
@@ -123,6 +164,7 @@ def bench_small_modes(
             for name, f in parts.items():
                 pt[name].append(_per_call(f, calls))
         out[p]["parts"] = {k: float(np.median(t)) for k, t in pt.items()}
+        out[p]["floor_ratio"] = out[p]["parts"][FLOOR] / out[p]["eigh_s"]
     return out
 
 
@@ -134,3 +176,6 @@ if __name__ == "__main__":
         )
         for name, t in r["parts"].items():
             print(f"    {name:44s} {t * 1e6:6.0f} us")
+        print(f"    floor / bare eigh {r['floor_ratio']:.2f}")
+    for name, t in numpy_call_costs().items():
+        print(f"numpy {name:30s} {t * 1e6:5.2f} us")
