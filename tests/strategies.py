@@ -1,4 +1,5 @@
-"""Random valid vehicles for property-based tests (hypothesis) and seeded checks."""
+"""Random valid vehicles for property-based tests (hypothesis) and seeded checks,
+and reading which modes an AccuracyWarning names."""
 
 from __future__ import annotations
 
@@ -70,3 +71,23 @@ def vehicles(draw, aero: bool = True) -> Vehicle:
     interp = draw(st.sampled_from(["step", "linear"]))
     nj = draw(st.integers(0, 3))
     return random_vehicle(np.random.default_rng(seed), p, interp, nj, aero=aero)
+
+
+def flagged_modes(record) -> set[int]:
+    """0-based modes named by the AccuracyWarnings in ``record`` (a list from
+    ``warnings.catch_warnings(record=True)``); the sparse path's residual-check
+    fallback names none."""
+    from lvlib import AccuracyWarning
+
+    out = set()
+    for w in record:
+        if "residual check" in str(w.message):
+            continue  # the sparse path fell back to the dense one, checked too
+        if issubclass(w.category, AccuracyWarning) and "modes " in str(w.message):
+            text = str(w.message).split("modes ")[1].split(" of")[0]
+            if " to " in text:
+                a, b = (int(t) for t in text.split(" to "))
+                out |= set(range(a - 1, b))
+            else:
+                out |= {int(t) - 1 for t in text.split(", ")}
+    return out

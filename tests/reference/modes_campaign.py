@@ -29,12 +29,16 @@ from __future__ import annotations
 
 import sys
 import warnings
+from pathlib import Path
 
 import mpmath as mp
 import numpy as np
 
 import lvlib
-from lvlib import AccuracyWarning, Vehicle
+from lvlib import Vehicle
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests/
+from strategies import flagged_modes  # noqa: E402
 
 DPS = 35
 FREQ_RTOL, SHAPE_RTOL = 1e-8, 1e-6
@@ -165,20 +169,6 @@ def reference_modes(v: Vehicle, k: int):
     return (omega, *rows)
 
 
-def flagged(record) -> set[int]:
-    """0-based modes named by the AccuracyWarnings in ``record``."""
-    out = set()
-    for w in record:
-        if issubclass(w.category, AccuracyWarning) and "modes " in str(w.message):
-            text = str(w.message).split("modes ")[1].split(" of")[0]
-            if " to " in text:
-                a, b = (int(t) for t in text.split(" to "))
-                out |= set(range(a - 1, b))
-            else:
-                out |= {int(t) - 1 for t in text.split(", ")}
-    return out
-
-
 def main(family: str, seed0: int, n: int, p_max: int) -> int:
     worst = np.zeros(4)
     misses = 0
@@ -191,7 +181,7 @@ def main(family: str, seed0: int, n: int, p_max: int) -> int:
             except lvlib.VehicleDataError as e:
                 print(f"{v.name}: VehicleDataError: {e}")
                 continue
-        named = flagged(rec)
+        named = flagged_modes(rec)
         omega, y, slope, moment = reference_modes(v, k)
         sign = np.sign(np.sum(md.deflection * y, axis=1))[:, None]
 

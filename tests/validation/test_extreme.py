@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from strategies import flagged_modes
 
 import lvlib
 from lvlib import AccuracyWarning, Vehicle, VehicleDataError, free_free_modes
@@ -194,20 +195,7 @@ def _check(md, ref, flagged, name):
             assert err < SHAPE_RTOL, (name, k, err)
 
 
-def _flagged(record) -> set[int]:
-    """0-based modes named by the AccuracyWarnings in `record`."""
-    out = set()
-    for w in record:
-        if "residual check" in str(w.message):
-            continue  # the sparse path fell back to the dense one, checked too
-        if issubclass(w.category, AccuracyWarning):
-            text = str(w.message).split("modes ")[1].split(" of")[0]
-            if " to " in text:
-                a, b = (int(t) for t in text.split(" to "))
-                out |= set(range(a - 1, b))
-            else:
-                out |= {int(t) - 1 for t in text.split(", ")}
-    return out
+_flagged = flagged_modes  # 0-based modes an AccuracyWarning names
 
 
 @pytest.mark.parametrize("name", list(CASES))
