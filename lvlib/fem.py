@@ -687,8 +687,12 @@ def _condensed_with_rotations(vehicle: Vehicle):
     """K_c of :func:`_condensed_stiffness`, the recovery of the condensed
     DOFs and a bound for it.
 
-    Returns ``(Kc, recover, row_norms)``, Kc symmetric to rounding (not
-    symmetrised, for eigensolvers that read one triangle).  ``recover(w)`` maps station
+    Returns ``(Kc, recover, row_norms, K_ww)``, Kc symmetric to rounding (not
+    symmetrised, for eigensolvers that read one triangle); ``K_ww`` is the
+    assembled station block before the condensation (sparse, p x p), whose
+    terms set the condensation's rounding: an element far shorter than the
+    rest (a stiffness-table row an ulp from a station) makes them huge while
+    they cancel in Kc.  ``recover(w)`` maps station
     deflections w (p, k) to the station slopes (aft side at a joint) of the
     same condensed model, theta = -(K_ss^-1 K_sm w) restricted to the slope
     DOFs, by one banded solve (K_ss has bandwidth 3 in the DOFs' order
@@ -718,7 +722,8 @@ def _condensed_with_rotations(vehicle: Vehicle):
         )
 
     X = solve(Ksm_sp.toarray())
-    Kc = K[st][:, st].toarray() - Ksm_sp.T @ X
+    Kww = K[st][:, st]
+    Kc = Kww.toarray() - Ksm_sp.T @ X
     th = np.searchsorted(rest, model.th_st)
     row_norms = np.linalg.norm(X[th] / np.sqrt(model.mass)[None, :], axis=1)
     del X
@@ -761,7 +766,7 @@ def _condensed_with_rotations(vehicle: Vehicle):
         return theta, M, R
 
     # symmetric to rounding (LAPACK's symmetric solvers read one triangle)
-    return Kc, recover, row_norms
+    return Kc, recover, row_norms, Kww
 
 
 def _check_n_modes(vehicle: Vehicle, n_modes: int) -> None:

@@ -821,11 +821,17 @@ def _stiffness_matrix(vehicle, sc):
     from .fem import _condensed_with_rotations
 
     sq = np.sqrt(sc.m)
-    A, recover, rnorm = _condensed_with_rotations(_scaled_vehicle(vehicle, sc))
+    A, recover, rnorm, Kww = _condensed_with_rotations(_scaled_vehicle(vehicle, sc))
     A /= sq[:, None]
     A /= sq[None, :]
     a = np.abs(A)
-    kscale = float(a.sum(axis=1).max())
+    # The condensation rounds relative to the assembled terms, which cancel
+    # in K_c: an element an ulp long (a stiffness-table row an ulp from a
+    # station) left them 1e23 times K_c's, and the upper fallback returned a
+    # spurious frequency 2000 times too high with an estimate of 6e-10.
+    # The bound is the larger of K_c's and the assembled block's row sums.
+    k_raw = (abs(Kww) @ (1.0 / sq)) / sq
+    kscale = float(max(a.sum(axis=1).max(), k_raw.max()))
     # The terms decay geometrically away from the diagonal, and inside the
     # tridiagonal reduction such data produce subnormal numbers, on which
     # LAPACK runs 2 to 4 times slower.  Terms below t = eps kscale / (100 p)

@@ -742,3 +742,41 @@ def test_heavy_stations_all_modes_right_or_flagged():
         warnings.simplefilter("always")
         md = free_free_modes(v, 12)
     _check(md, reference_modes(v, 12), _flagged(rec), v.name)
+
+
+@pytest.mark.parametrize("p", [40, 120])
+def test_stiffness_row_an_ulp_from_a_station(p):
+    """A beam whose EI steps (1e4 softer between two stations) sit one ulp
+    forward of their stations, against the same beam with the steps exactly
+    at the stations (the models differ by 1e-15 of the length, far below the
+    contract): every mode agrees within the contract or is named by an
+    AccuracyWarning.  The ulp-long finite element makes the assembled
+    stiffness terms 1e23 times the condensed ones; with the stiffness form's
+    estimate relative to the condensed terms only, the upper fallback (p =
+    40) returned a spurious mode 37 at 4000 times its frequency, unflagged
+    (and on an irregular random vehicle of 101 stations the split left
+    modes 7 to 16 1e-2 off); p = 120 checks the split path on this beam."""
+    x = np.linspace(0.0, 10.0, p)
+    m = np.full(p, 1000.0 / (p - 1))
+    m[[0, -1]] /= 2
+    a, b = x[p // 3], x[p // 3 + 1]
+    exact = Vehicle("exact", x, m, [0.0, a, b], [1e7, 1e3, 1e7], "step")
+    shifted = replace(exact, ei_x=[0.0, np.nextafter(a, 11.0), np.nextafter(b, 11.0)])
+    want = free_free_modes(exact, p - 2)
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        got = free_free_modes(shifted, p - 2)
+    flagged = _flagged(rec)
+    sign = np.sign(np.sum(got.deflection * want.deflection, axis=1))[:, None]
+    e_omega = np.abs(got.omega / want.omega - 1.0)
+    e = [
+        np.abs(g - sign * w).max(axis=1) / np.abs(w).max(axis=1)
+        for g, w in (
+            (got.deflection, want.deflection),
+            (got.slope, want.slope),
+            (got.moment, want.moment),
+        )
+    ]
+    miss = (e_omega > FREQ_RTOL) | (np.maximum.reduce(e) > SHAPE_RTOL)
+    silent = [i + 1 for i in np.flatnonzero(miss) if i not in flagged]
+    assert not silent, (silent, e_omega.max())
