@@ -774,7 +774,7 @@ def _upper_fallback(vehicle, sc, bad, omega, y, slope, moment, err_omega, err):
     estimates."""
     idx = np.flatnonzero(bad)
     lo, hi = max(idx[0] - 1, 0), min(idx[-1] + 1, sc.m.size - 3)
-    A, kscale, recover, rnorm = _stiffness_matrix(vehicle, sc)
+    A, kscale, recover, rnorm, k_raw = _stiffness_matrix(vehicle, sc)
     lam, z, n, _, info = dsyevr(A, compute_v=1, range="I", il=lo + 3, iu=hi + 3)
     if info != 0 or n != hi - lo + 1 or not np.all(lam[:n] > 0):
         return bad, err_omega, err
@@ -783,6 +783,7 @@ def _upper_fallback(vehicle, sc, bad, omega, y, slope, moment, err_omega, err):
     gap = np.fmin(np.append(np.inf, gap), np.append(gap, np.inf))
     sel = slice(idx[0] - lo, idx[-1] - lo + 1)
     lam, z, gap = lam[sel], z[:, sel], gap[sel]
+    kscale = _mode_scales(kscale, k_raw, z)
     # slopes by the rotation recovery; their error at most ||dz|| (<= the
     # shape estimate, sin-theta) times the recovery's largest row norm
     sq = np.sqrt(sc.m)
@@ -825,13 +826,15 @@ def _stiffness_matrix(vehicle, sc):
     A /= sq[:, None]
     A /= sq[None, :]
     a = np.abs(A)
-    # The condensation rounds relative to the assembled terms, which cancel
-    # in K_c: an element an ulp long (a stiffness-table row an ulp from a
-    # station) left them 1e23 times K_c's, and the upper fallback returned a
-    # spurious frequency 2000 times too high with an estimate of 6e-10.
-    # The bound is the larger of K_c's and the assembled block's row sums.
+    kscale = float(a.sum(axis=1).max())
+    # The condensation rounds each row relative to the assembled terms, which
+    # cancel in K_c: an element an ulp long (a stiffness-table row an ulp from
+    # a station) left them 1e23 times K_c's, and the upper fallback returned
+    # a spurious frequency 4000 times too high with an estimate of 6e-10.
+    # Their row sums (in the units of A) enter each mode's estimate weighted
+    # by its squared components (_mode_scales): a first-order bound on the
+    # eigenvalue's error that stays near kscale where no row is special.
     k_raw = (abs(Kww) @ (1.0 / sq)) / sq
-    kscale = float(max(a.sum(axis=1).max(), k_raw.max()))
     # The terms decay geometrically away from the diagonal, and inside the
     # tridiagonal reduction such data produce subnormal numbers, on which
     # LAPACK runs 2 to 4 times slower.  Terms below t = eps kscale / (100 p)
@@ -844,7 +847,15 @@ def _stiffness_matrix(vehicle, sc):
     hankel = np.lib.stride_tricks.sliding_window_view(h, p)  # h[i + j], symmetric
     A = np.asfortranarray(A)
     np.copyto(A, hankel, where=a < t)
-    return A, kscale, recover, rnorm
+    return A, kscale, recover, rnorm, k_raw
+
+
+def _mode_scales(kscale: float, k_raw: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Per mode (columns of the unit eigenvectors z), the scale of the
+    stiffness form's round-off: the larger of kscale and sum_r k_raw_r z_r^2,
+    the first-order bound z^T E z on the eigenvalue's error from a rounding
+    E of each row r relative to its assembled terms."""
+    return np.maximum(kscale, k_raw @ (z * z))
 
 
 def _stiffness_candidates(sc, lam, z, gap, kscale, theta, e_theta, e_mix, moments=None):
@@ -961,15 +972,18 @@ def _split_modes(vehicle, sc, R, W, n_modes, eigensolver):
     exactly p - 2 elastic modes), so the seam has no gap and no duplicate.
     """
     p = sc.m.size
-    A, kscale, recover, rnorm = _stiffness_matrix(vehicle, sc)
+    A, kscale, recover, rnorm, k_raw = _stiffness_matrix(vehicle, sc)
     lam, z, info = dsyevd(A, compute_v=1, overwrite_a=1)
     if info != 0:
         return _flexibility_modes(vehicle, sc, R, W, n_modes, _eig_dense)
     lam_e = lam[2:]  # elastic omega^2, ascending (the two rigid ones are ~0)
+    scales = _mode_scales(kscale, k_raw, z[:, 2:])
     with np.errstate(divide="ignore"):
-        eo = 0.5 * _SAFETY * _EPS * kscale / lam_e
-    # the stiffness form delivers modes f0, f0+1, ... (eo decreases with lam)
-    f0 = int(np.count_nonzero(~(eo <= FREQUENCY_RTOL)))
+        eo = 0.5 * _SAFETY * _EPS * scales / lam_e
+    # the stiffness form delivers modes f0, f0+1, ... (eo mostly decreases
+    # with lam; a mode above a miss is left to the flexibility form too)
+    miss = np.flatnonzero(~(eo <= FREQUENCY_RTOL))
+    f0 = int(miss[-1]) + 1 if miss.size else 0
     # the flexibility form's predicted estimate, from these eigenvalues
     hscale = max(1.0 / lam_e[0] if lam_e[0] > 0 else 0.0, _diag_scale(sc))
     pred = 0.5 * _SAFETY * _EPS * hscale * lam_e
@@ -979,7 +993,7 @@ def _split_modes(vehicle, sc, R, W, n_modes, eigensolver):
     cols = np.flatnonzero(lam_e[:n_modes] > 0)
     cand = None
     if cols.size:
-        cand = _split_candidates(sc, lam, z, cols, kscale, recover, rnorm)
+        cand = _split_candidates(sc, lam, z, cols, kscale, scales, recover, rnorm)
         # where they miss the contract just above the seam (their moments
         # lose eps lambda_max(K) / omega_1^2), the flexibility form, if
         # predicted accurate there, solves those modes too
@@ -1005,14 +1019,16 @@ def _split_modes(vehicle, sc, R, W, n_modes, eigensolver):
     return omega, y, slope, moment, err_omega, err
 
 
-def _split_candidates(sc, lam, z, cols, kscale, recover, rnorm):
+def _split_candidates(sc, lam, z, cols, kscale, scales, recover, rnorm):
     """Stiffness-form candidates (as :func:`_stiffness_candidates`) for the
     elastic modes ``cols`` from the full eigensolution (lam, z: all p
     eigenpairs, the two rigid ones first), with first-order error bounds
     from every mode's share of the eigenvector error (O(p^2) work).  Slopes
     and moments come from the finite-element model's own recovery
     (``recover``), which involves no frequency: a mode's share of the error
-    reaches them as its own slopes and moments, not amplified."""
+    reaches them as its own slopes and moments, not amplified.  ``scales``
+    (p - 2,) are the modes' round-off scales (:func:`_mode_scales`) for their
+    own estimates; the shares of the other modes use kscale."""
     p = sc.m.size
     lam_e = lam[2:]
     gap = np.diff(lam)
@@ -1042,7 +1058,7 @@ def _split_candidates(sc, lam, z, cols, kscale, recover, rnorm):
         lam_e[cols],
         z[:, cols + 2],
         gap,
-        kscale,
+        scales[cols],
         theta[:, cols],
         np.fmin(e_theta, 1.0),
         np.fmin(e_mix, 1.0),
