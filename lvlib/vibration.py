@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -217,6 +218,11 @@ class _Scaled:
     length: float
     mass: float
     ei_ref: float
+
+    @cached_property
+    def rigid(self) -> tuple[np.ndarray, np.ndarray]:
+        """R and W of :func:`lvlib.influence.rigid_body_basis` (one per call)."""
+        return rigid_body_basis(self.ic.x, self.m)
 
 
 def _scaled(vehicle: Vehicle) -> _Scaled:
@@ -408,7 +414,7 @@ def free_free_modes(
         raise ValueError(f"method must be 'dense' or 'sparse' (got {method!r})")
 
     sc = _scaled(vehicle)
-    R, W = rigid_body_basis(sc.ic.x, sc.m)
+    R, W = sc.rigid
     requested = eigensolver
     if eigensolver == "auto":
         eigensolver = "lanczos" if p >= 400 and n_modes <= p // 20 else "eigh"
@@ -689,7 +695,7 @@ def _stiffness_fallback(vehicle, sc, bad, omega, y, slope, moment, err_omega, er
         if not np.any(bad & (10.0 * pred < now)):
             return bad, err_omega, err
     shift = sig
-    growth = 0.0
+    ye = None
     if p < 150:  # dense finite elements
         lam, yf, sf, ye = _dense_shifted(scaled, k, shift, eigenvectors=True)
         if not np.all(np.abs(lam[:2]) <= 1e-6 * max(abs(shift), abs(lam[2]))):
@@ -702,8 +708,6 @@ def _stiffness_fallback(vehicle, sc, bad, omega, y, slope, moment, err_omega, er
         # tests/validation/test_extreme.py): in exact arithmetic they equal
         # the eigenvectors, so their difference is error the estimate counts.
         _elastic_part(sc, ye)
-        _elastic_part(sc, yf, sf)
-        growth = np.abs(yf - ye)
     else:  # sparse, its own shifts and residual check
         try:
             fm = sparse_free_free_modes(scaled, k)
@@ -719,8 +723,8 @@ def _stiffness_fallback(vehicle, sc, bad, omega, y, slope, moment, err_omega, er
             lam > 0, 0.5 * _SAFETY * _EPS * (lam - shift) ** 2 / (-shift * lam), 1.0
         )
     es = np.fmin(_SAFETY * _EPS * (-1.0 / shift) / gap, 1.0)
-    if p >= 150:
-        _elastic_part(sc, yf, sf)
+    _elastic_part(sc, yf, sf)
+    growth = 0.0 if ye is None else np.abs(yf - ye)
     dy = (es[None, :] / np.sqrt(sc.m)[:, None] + growth) / np.abs(yf).max(axis=0)
     cols = np.arange(k)
     big = np.argmax(np.abs(yf), axis=0)
@@ -806,7 +810,7 @@ def _split_fallback(vehicle, sc, bad, omega, y, slope, moment, err_omega, err):
     of :func:`_upper_fallback` would amplify the lower modes' share of its
     error).  Updates the arrays in place, returns the new flags and
     estimates."""
-    R, W = rigid_body_basis(sc.ic.x, sc.m)
+    R, W = sc.rigid
     cand = _split_modes(vehicle, sc, R, W, omega.size, "auto")
     cols = np.arange(omega.size)
     _keep_better(bad, cols, cand, omega, y, slope, moment, err_omega, err)
@@ -982,8 +986,8 @@ def _split_modes(vehicle, sc, R, W, n_modes, eigensolver):
         eo = 0.5 * _SAFETY * _EPS * scales / lam_e
     # the stiffness form delivers modes f0, f0+1, ... (eo mostly decreases
     # with lam; a mode above a miss is left to the flexibility form too)
-    miss = np.flatnonzero(~(eo <= FREQUENCY_RTOL))
-    f0 = int(miss[-1]) + 1 if miss.size else 0
+    missed = np.flatnonzero(~(eo <= FREQUENCY_RTOL))
+    f0 = int(missed[-1]) + 1 if missed.size else 0
     # the flexibility form's predicted estimate, from these eigenvalues
     hscale = max(1.0 / lam_e[0] if lam_e[0] > 0 else 0.0, _diag_scale(sc))
     pred = 0.5 * _SAFETY * _EPS * hscale * lam_e
@@ -1130,7 +1134,7 @@ def _elastic_part(sc: _Scaled, y: np.ndarray, slope: np.ndarray | None = None) -
     modes_campaign.py, slopes 5e-4 off through a soft joint and moments 4e-4
     off on a vehicle with heavy stations, unflagged, where the shapes were
     right to 1e-9.  What remains of the error is made of elastic modes."""
-    R, W = rigid_body_basis(sc.ic.x, sc.m)
+    R, W = sc.rigid
     c = W.T @ y  # translation and pitch (about the c.g.) of each column
     y -= R @ c
     if slope is not None:
