@@ -74,6 +74,7 @@ def large(rounds: int) -> None:
 
     from lvlib.model import refine_stations
     from lvlib.stability import flight
+    from lvlib.stability.roots import smallest_positive
     from lvlib.structure.beam import SparseBeam
 
     v = refine_stations(lvlib.load_vehicle(lvlib.data_path("ram3")), 3125)
@@ -89,7 +90,7 @@ def large(rounds: int) -> None:
                 T, d, _, _ = flight.resolve_terms(v, thrust=2e5)
                 t = flight._Terms(C=v.cna_s, s=None, d=d, T=T, lam=0.0)
                 n0 = flight._pencil(beam, t, 0.0)
-                flight._smallest_positive(n0, flight._pencil(beam, t, 1.0) - n0)
+                flight._roots(n0, flight._pencil(beam, t, 1.0) - n0, smallest_positive)
                 flight._flexible_margin(beam, t, q)
             finally:
                 flight.BANDED_MIN = banded_min

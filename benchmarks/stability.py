@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 import lvlib
-import lvlib.stability.classical as ae
+import lvlib.stability.roots as roots
 from lvlib import batch_study
 from lvlib.model import refine_stations
 from lvlib.stability.classical import ClassicalTrim
@@ -85,13 +85,13 @@ def agreement(log) -> dict:
         q = v.dynamic_pressure
         full = a.q_div_dense(c), a.flexible_margin_dense(c, q)
         reduced = a.q_div(c), a.flexible_margin(c, q)
-        old = ae.DENSE_MAX_LIFTING
-        ae.DENSE_MAX_LIFTING = 0
+        old = roots.DENSE_MAX
+        roots.DENSE_MAX = 0
         try:
             b = ClassicalTrim(v)
             free = b.q_div(c), b.flexible_margin(c, q)
         finally:
-            ae.DENSE_MAX_LIFTING = old
+            roots.DENSE_MAX = old
         out[p] = {
             "q_div_free_vs_full": abs(free[0] / full[0] - 1),
             "q_div_reduced_vs_full": abs(reduced[0] / full[0] - 1),

@@ -1,6 +1,6 @@
 """Numerical decisions shared by the solvers, each made once.
 
-Which eigenvalue counts as real and positive, when a total lift is zero or a
+Which eigenvalue counts as real and nonzero, when a total lift is zero or a
 vehicle neutrally stable, when a linear system is too ill-conditioned to
 trust.  The names are public inside the package (the module is private to it).
 
@@ -16,32 +16,29 @@ from .errors import VehicleDataError
 __all__ = [
     "ARNOLDI_K",
     "ARNOLDI_K_MAX",
-    "EXTENDED_REAL_TOL",
-    "EXTENDED_ZERO_TOL",
     "GMRES_ACCEPT",
     "GMRES_RTOL",
     "NEUTRAL_TOL",
-    "POSITIVE_TOL",
     "RCOND_MIN",
     "REAL_TOL",
     "TOTAL_LIFT_TOL",
     "TRIVIAL_MULTIPLIER_TOL",
+    "ZERO_TOL",
     "check_lift",
     "check_q",
-    "largest_positive_real",
 ]
 
-#: An eigenvalue of the (classical) divergence matrix counts as real when
-#: |Im| <= REAL_TOL |lambda| and as positive when Re > POSITIVE_TOL times the
-#: largest eigenvalue magnitude.
-REAL_TOL = 1e-9
-POSITIVE_TOL = 1e-10
-#: The same decisions for the eigenvalues mu of the powered-flight pencils
-#: -A^-1 B, which are formed by an unsymmetric solve and polished by Newton
-#: afterwards (so a looser test for "real" loses nothing): |Im mu| <=
-#: EXTENDED_REAL_TOL |mu| is real, |mu| <= EXTENDED_ZERO_TOL max |mu| is zero.
-EXTENDED_REAL_TOL = 1e-8
-EXTENDED_ZERO_TOL = 1e-12
+#: An eigenvalue mu of a condensed trim operator (its roots are t = 1/mu;
+#: :mod:`lvlib.stability.roots`, for the classical and the powered-flight
+#: problems alike) counts as real when |Im mu| <= REAL_TOL |mu|, and as zero
+#: (a root at infinity) when |mu| <= ZERO_TOL times the largest magnitude.
+#: REAL_TOL is the looser of the values the classical (1e-9) and the
+#: powered-flight (1e-8) solvers used before they shared one driver; ZERO_TOL
+#: the classical one (the powered flight's was 1e-12): below it an eigenvalue
+#: of a nonsymmetric matrix whose eigenvectors have condition 1e5 is
+#: round-off, and a root 1e10 times the smallest one is no answer.
+REAL_TOL = 1e-8
+ZERO_TOL = 1e-10
 #: A lift multiplier |K1| at or below this is the trivial root K1 = 0 (no
 #: aerodynamic load at all), not a divergence.
 TRIVIAL_MULTIPLIER_TOL = 1e-8
@@ -61,24 +58,6 @@ GMRES_ACCEPT = 1e3 * GMRES_RTOL
 #: ARNOLDI_K_MAX.
 ARNOLDI_K = 8
 ARNOLDI_K_MAX = 64
-
-
-def largest_positive_real(
-    re: np.ndarray, im: np.ndarray, scale: float | None = None
-) -> float | None:
-    """1 / the largest positive real eigenvalue re + i im, or None.
-
-    An eigenvalue counts as real when |Im| <= REAL_TOL |lambda| and as
-    positive when Re > POSITIVE_TOL ``scale`` (default: the largest magnitude).
-    """
-    mag = np.hypot(re, im)
-    if scale is None:
-        scale = mag.max(initial=0.0)
-    if scale == 0:
-        return None
-    ok = (np.abs(im) <= REAL_TOL * mag) & (re > POSITIVE_TOL * scale)
-    top = re.max(where=ok, initial=0.0)
-    return None if top == 0 else 1.0 / float(top)
 
 
 def check_q(q: float | None, name: str = "q") -> float | None:

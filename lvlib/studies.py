@@ -19,16 +19,16 @@ from numpy.typing import ArrayLike
 
 from ._numerics import (
     NEUTRAL_TOL,
-    POSITIVE_TOL,
     RCOND_MIN,
-    REAL_TOL,
     TOTAL_LIFT_TOL,
     check_q,
 )
+from .errors import AccuracyWarning
 from .model import Vehicle
 from .model.discretize import scale_stiffness, stiffness_segments
 from .model.limit import require_lumped
-from .stability.classical import ClassicalTrim, dense_path, shear_rows
+from .stability.classical import ClassicalTrim, shear_rows
+from .stability.roots import dense_path, smallest_positive_roots
 from .structure import influence_coefficients, stiffness_integrals
 
 __all__ = ["CHUNK_BYTES", "batch_study", "sweep_cna_s0"]
@@ -451,13 +451,7 @@ class _Study:
                 f"{self.vehicle.name}: the divergence matrices are not finite "
                 "(q C_N_alpha S or the influence coefficients overflow)"
             ) from None
-        mag = np.abs(lam)
-        scale = mag.max(axis=1, keepdims=True)
-        real = np.abs(lam.imag) <= REAL_TOL * mag
-        pos = real & (lam.real > POSITIVE_TOL * scale) & (scale > 0)
-        top = np.where(pos, lam.real, -np.inf).max(axis=1)
-        with np.errstate(divide="ignore"):
-            return np.where(np.isfinite(top), 1.0 / top, np.nan)
+        return smallest_positive_roots(lam)
 
     def margin(self, start, rows, kap, c, q, x_cg, R, W):
         """Flexible margins from (I - q diag(C_S) G) g_S = -C_S with
@@ -510,6 +504,7 @@ class _Study:
                 warnings.warn(
                     f"{self.vehicle.name}: {len(bad)} samples have NaN {what}; "
                     f"first: {bad[:5]}",
+                    AccuracyWarning,
                     stacklevel=3,
                 )
 

@@ -48,24 +48,26 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 import scipy.sparse.linalg
-from scipy.linalg.lapack import dgeev
 
 from .._numerics import (
-    ARNOLDI_K,
-    ARNOLDI_K_MAX,
     GMRES_ACCEPT,
     GMRES_RTOL,
     NEUTRAL_TOL,
-    POSITIVE_TOL,
     RCOND_MIN,
     check_lift,
     check_q,
-    largest_positive_real,
 )
 from ..errors import VehicleDataError
 from ..model import DistributedVehicle, Vehicle
 from ..model.limit import continuous
 from ..structure import influence_coefficients, rigid_body_basis
+from .roots import (
+    DIVERGENCE_BEYOND,
+    Condensed,
+    dense_path,
+    find_root,
+    smallest_positive_roots,
+)
 
 __all__ = [
     "Divergence",
@@ -204,10 +206,10 @@ class StaticMargin:
 # the nonzero eigenvalues of E diag(C) rho are those of the n_c x n_c matrix
 # diag(C_S) (rho E)_SS (swap the factors of diag(C) = P^T diag(C_S) P), and
 # the margin's unknown diag(C)(rho F - 1) vanishes off S.  Up to
-# DENSE_MAX_LIFTING lifting stations the small matrices are formed and solved
-# by LAPACK; beyond, they are applied matrix-free in O(p (J + 1)) (Arnoldi for
-# the eigenvalues, GMRES for the margin), so no p x p matrix is ever formed.
-DENSE_MAX_LIFTING = 300
+# lvlib.stability.roots.DENSE_MAX lifting stations the small matrices are
+# formed and solved by LAPACK; beyond, they are applied matrix-free in
+# O(p (J + 1)) (Arnoldi for the eigenvalues, GMRES for the margin), so no
+# p x p matrix is ever formed.
 # the dense cross-check over all stations is refused above this many bytes
 _DENSE_FULL_MAX_BYTES = 2 * 1024**3
 
@@ -395,18 +397,29 @@ class ClassicalTrim:
         w1[0] = w2[0] = cn[0] = 0.0
         return w1, w2, cn
 
-    def q_div(self, c: np.ndarray) -> float | None:
-        """Divergence dynamic pressure [Pa]: 1 / the largest positive real
-        eigenvalue of diag(C_S) (rho E)_SS over the lifting stations S >= 1."""
-        arm = self.check_not_neutral(c)
+    def condensed(self, c: np.ndarray) -> Condensed:
+        """The divergence operator diag(C_S) (rho E)_SS over the lifting
+        stations S >= 1, as :class:`lvlib.stability.roots.Condensed`: its
+        eigenvalues are 1/q of the roots of the trim pencil (the classical
+        problem's closed-form condensation; module docstring)."""
+        arm = self.x_cg - self.x_cp(c)
         S = self.S[1:]
         cS = c[S]
-        if not cS.any():
-            return None  # no lift off the clamp: A = 0
-        if not dense_path(S.size):
-            return self._q_div_arnoldi(c, S, *self.trim_vectors(c)[:2])
-        # E diag(C) rho -> diag(C_S) (rho E)_SS: rho_SS plus the two rank-one
-        # terms (rho m / M) w1^T and (rho C / Cbar) w2^T
+        says = dict(
+            what=f"the divergence operator of {self.vehicle.name}",
+            beyond=DIVERGENCE_BEYOND,
+        )
+        if not cS.any():  # no lift off the clamp: the operator is zero
+            return Condensed(0, **says)
+        if dense_path(S.size):
+            matrix = lambda: self._trim_matrix(c, arm)  # noqa: E731
+            return Condensed(S.size, matrix=matrix, **says)
+        return Condensed(S.size, matvec=self._trim_matvec(c), **says)
+
+    def _trim_matrix(self, c: np.ndarray, arm: float) -> np.ndarray:
+        """E diag(C) rho -> diag(C_S) (rho E)_SS: rho_SS plus the two rank-one
+        terms (rho m / M) w1^T and (rho C / Cbar) w2^T."""
+        S = self.S[1:]
         xS = self.x[S]
         rows = self.rho_rows[1:]  # rho[S, :]
         with np.errstate(all="ignore"):
@@ -415,21 +428,17 @@ class ClassicalTrim:
             u1 = rows @ self.m / self.M
             u2 = rows @ c / c.sum()
             K = rows[:, S] + u1[:, None] * w1 + u2[:, None] * w2
-            K *= cS[:, None]
+            K *= c[S, None]
         if not np.isfinite(K).all():
             raise ValueError(self._overflow(c, "the divergence matrix"))
-        # LAPACK directly: numpy.linalg.eigvals costs 4 x dgeev at this size
-        re, im, _, _, info = dgeev(K, compute_vl=0, compute_vr=0, overwrite_a=1)
-        if info != 0:
-            raise ValueError(
-                f"{self._where(c[0])}: the eigenvalues of the divergence matrix did "
-                f"not converge (LAPACK dgeev info = {info})"
-            )
-        return largest_positive_real(re, im)
+        return K
 
-    def _q_div_arnoldi(self, c, S, w1, w2) -> float | None:
+    def _trim_matvec(self, c: np.ndarray):
+        """The divergence operator applied to a vector in O(p (J + 1))."""
+        S = self.S[1:]
         p = self.x.size
         cS = c[S]
+        w1, w2, _ = self.trim_vectors(c)
         rho_m = self.rho_m
         rho_c = self.rho_dot(c / c.sum() * (np.arange(p) > 0))
         rho = self.rho_operator()
@@ -437,46 +446,21 @@ class ClassicalTrim:
             raise ValueError(self._overflow(c, "the divergence operator"))
 
         def matvec(v):
-            v = np.asarray(v).reshape(-1)
             u = np.zeros(p)
             u[S] = v
             return cS * (rho(u)[S] + rho_m[S] * (w1 @ u) + rho_c[S] * (w2 @ u))
 
-        op = scipy.sparse.linalg.LinearOperator((S.size, S.size), matvec, dtype=float)
-        k = ARNOLDI_K
-        v0 = np.ones(S.size)  # reproducible results
-        while True:
-            kk = min(k, S.size - 2)
-            lam = scipy.sparse.linalg.eigs(
-                op,
-                k=kk,
-                which="LM",
-                v0=v0,
-                ncv=min(S.size, max(2 * kk + 1, 20)),
-                return_eigenvectors=False,
-            )
-            mag = np.abs(lam)
-            scale = mag.max()
-            if scale == 0:
-                return None
-            qd = largest_positive_real(lam.real, lam.imag, scale)
-            # the k of largest magnitude hold a positive real eigenvalue: none
-            # outside them can be larger.  Without one, settled once the
-            # smallest of them is below the threshold of 'positive'.
-            if qd is not None or mag.min() <= POSITIVE_TOL * scale:
-                return qd
-            if kk >= S.size - 2 or k >= ARNOLDI_K_MAX:
-                break
-            k *= 2
-        warnings.warn(
-            f"{self.vehicle.name}: no positive real eigenvalue among the "
-            f"{kk} of largest magnitude of the divergence operator (the "
-            f"smallest {mag.min() / scale:.1e} of the largest); reported as not "
-            "diverging, but a divergence at q above "
-            f"{1 / mag.min():.4g} Pa cannot be excluded",
-            stacklevel=4,
-        )
-        return None
+        return matvec
+
+    def q_div(self, c: np.ndarray) -> float | None:
+        """Divergence dynamic pressure [Pa]: the smallest positive root of the
+        trim pencil, 1 / the largest positive real eigenvalue of
+        :meth:`condensed` (:func:`lvlib.stability.roots.find_root`)."""
+        self.check_not_neutral(c)
+        try:
+            return find_root(self.condensed(c), stacklevel=4).value
+        except np.linalg.LinAlgError as e:
+            raise ValueError(f"{self._where(c[0])}: {e}") from None
 
     # -- flexible margin -----------------------------------------------------------
     def flexible_margin(self, c: np.ndarray, q: float) -> float:
@@ -617,8 +601,8 @@ class ClassicalTrim:
             + np.outer(c[s] / c.sum(), w2[s])
         )
         A = E @ (c[s, None] * self.rho_full()[s, s])
-        lam = np.linalg.eigvals(A)
-        return largest_positive_real(lam.real, lam.imag)
+        q = smallest_positive_roots(np.linalg.eigvals(A))
+        return None if np.isnan(q) else float(q)
 
     def flexible_margin_dense(self, c: np.ndarray, q: float) -> float:
         """Flexible margin from the full p x p system (cross-check)."""
@@ -634,12 +618,6 @@ class ClassicalTrim:
         return self.x_cg - (self.x @ ca) / ca.sum()
 
 
-def dense_path(n: int) -> bool:
-    """Dense LAPACK for n lifting stations (always below 40: Arnoldi needs room)."""
-    return n <= max(DENSE_MAX_LIFTING, 40)
-
-
-#: Why cna_s0 has no meaning for a distributed vehicle.
 NO_TAIL_PANEL = (
     "a distributed vehicle has no tail-panel station: change the dcna_s_dx or "
     "k1 column of properties.csv instead"

@@ -3,16 +3,19 @@
 :func:`evaluate` answers what ``lvlib stability`` reports: the classical
 divergence and static margins, and LAR-12004's powered-flight quantities.
 
-* The classical problem (lift, normal inertia, bending, joints) is solved by
-  :class:`~lvlib.stability.classical.ClassicalTrim`, matrix-free beyond a few
-  hundred lifting stations.
+* There is one trim problem, the powered-flight pencil of
+  :mod:`~lvlib.stability.flight`, and one driver for its roots
+  (:mod:`~lvlib.stability.roots`).  With every powered-flight term off it is
+  the classical problem (lift, normal inertia, bending, joints, shear), whose
+  condensed operator has a closed form
+  (:class:`~lvlib.stability.classical.ClassicalTrim`, matrix-free beyond a
+  few hundred lifting stations): :func:`~lvlib.stability.classical.assess`
+  and :func:`~lvlib.stability.flight.flight_stability` then compute q_div
+  and the flexible margin identically.
 * When a powered-flight term is on (thrust, drag, crossflow, body couple) or
   the joints are removed, q_div and the flexible margin are the powered-flight
-  problem's (:func:`~lvlib.stability.flight.flight_stability`); the rigid
-  x_cg - x_cp keeps its meaning, and the rigid margin with the couple and drag
-  moments is reported apart.  The classical problem is the powered-flight one
-  with every term off: the two agree to round-off there (tested), so which
-  solver answers is a matter of cost, not of meaning.
+  problem's; the rigid x_cg - x_cp keeps its meaning, and the rigid margin
+  with the couple and drag moments is reported apart.
 * The powered-flight solver is sparse, O(p) in memory and close to O(p) in
   time (:mod:`lvlib.stability.flight`), so its extra quantities (critical
   thrust, lift multiplier at divergence, generalized static margin) are

@@ -160,10 +160,12 @@ with :math:`\Delta = x - x_{cg}` (diagonal products implied).  With drag
 linear in q and the thrust fixed this is a linear pencil: the divergence
 dynamic pressure is the smallest q > 0 with :math:`\det(N_0 + q N_1) = 0`,
 found as :math:`1/\mu_{\max}` of :math:`-N_0^{-1} N_1` (positive real
-:math:`\mu`) and polished by Newton's method on the bordered pencil.  With
-T = 0, no drag, no crossflow and no couple it is lvlib's classical problem
-(:mod:`lvlib.stability.classical`).  The same pencil, affine in other parameters at
-a fixed q, gives
+:math:`\mu`).  With T = 0, no drag, no crossflow and no couple it is lvlib's
+classical problem (:mod:`lvlib.stability.classical`), whose condensed
+operator has a closed form: :func:`flight_stability` uses it there
+(:data:`CLASSICAL_CLOSED_FORM`), and every root, of either construction,
+comes from one driver (:func:`lvlib.stability.roots.find_root`).  The same
+pencil, affine in other parameters at a fixed q, gives
 
 * ``lift_multiplier_div``: the multiplier K1 of the lift C over a station
   range (not of the couple s, which uses the lift slope without K1) at which
@@ -243,7 +245,6 @@ import contextlib
 import math
 import warnings
 from dataclasses import dataclass, replace
-from typing import NamedTuple
 
 import numpy as np
 import scipy.linalg.lapack
@@ -251,22 +252,23 @@ import scipy.sparse
 import scipy.sparse.linalg
 from numpy.typing import ArrayLike
 
-from .._numerics import (
-    ARNOLDI_K,
-    ARNOLDI_K_MAX,
-    EXTENDED_REAL_TOL,
-    EXTENDED_ZERO_TOL,
-    TRIVIAL_MULTIPLIER_TOL,
-    check_lift,
-    check_q,
-)
+from .._numerics import TRIVIAL_MULTIPLIER_TOL, check_lift, check_q
 from ..accuracy import FLIGHT_CONTINUOUS_RTOL
-from ..errors import AccuracyWarning, VehicleDataError
+from ..errors import VehicleDataError
 from ..model import Vehicle, scale_lift
 from ..model.limit import continuous
 from ..model.vehicle import check_flight_scales, crossflow_factor
 from ..structure.beam import SparseBeam
-from .classical import LENGTH_FRACTION, NO_TAIL_PANEL
+from .classical import LENGTH_FRACTION, NO_TAIL_PANEL, ClassicalTrim
+from .roots import (
+    DENSE_MAX,
+    DIVERGENCE_BEYOND,
+    Condensed,
+    Root,
+    below,
+    find_root,
+    smallest_positive,
+)
 
 __all__ = ["AXIAL_MODELS", "FlightStability", "flight_stability", "resolve_terms"]
 
@@ -277,13 +279,17 @@ __all__ = ["AXIAL_MODELS", "FlightStability", "flight_stability", "resolve_terms
 #: along the centre of gravity's velocity, lvlib's reading before 2026-12).
 AXIAL_MODELS = ("pull-up", "lar12004", "cg")
 
-#: Up to this many load rows the pencils' eigenvalues come from LAPACK (dense);
-#: beyond, from ARPACK with a sparse LU (:func:`_roots`).
-DENSE_MAX = 300
+#: With every powered-flight term off (no thrust, drag, crossflow or body
+#: couple) the pencil is the classical trim problem, and flight_stability
+#: takes its q_div and flexible margin from the classical condensation
+#: (:class:`~lvlib.stability.classical.ClassicalTrim`, the same roots at a
+#: tenth of the cost); False sends them to the sparse pencil (the tests that
+#: hold the two to one answer).
+CLASSICAL_CLOSED_FORM = True
 
-#: Beyond this many stations the LU of the pencils and of the margin system is
-#: LAPACK's banded one in station order (:class:`_BandedLU`); up to it,
-#: SuperLU's.  ``math.inf`` selects SuperLU at every size (benchmarks).
+#: Beyond this many stations the LU of the margin system is LAPACK's banded
+#: one in station order (:class:`_BandedLU`); up to it, SuperLU's.
+#: ``math.inf`` selects SuperLU at every size (benchmarks).
 BANDED_MIN = DENSE_MAX
 
 
@@ -745,120 +751,47 @@ class _BandedLU:
         return x[self._cols]
 
 
-class _Root(NamedTuple):
-    """A root of a pencil, or None, and the |t| up to which every root was
-    examined (beyond it, roots are taken as at infinity: eigenvalues mu
-    below EXTENDED_ZERO_TOL of the largest, or not computed by ARPACK)."""
+def condensed(
+    A, B, what: str = "a powered-flight pencil", beyond: str | None = None
+) -> Condensed:
+    """The condensed operator -B_R A^{-1} P_R^T of the pencil A + t B.
 
-    value: float | None
-    searched: float
-
-
-def _roots(A, B, select, limit: float = math.inf, warn: bool = True) -> _Root:
-    """The real finite root t of det(A + t B) = 0 chosen by ``select``.
-
-    The roots are t = 1/mu for the nonzero eigenvalues mu of -A^{-1} B (A
-    must be regular).  B is nonzero only on the r load rows R (the q- or
-    parameter-dependent terms), B = P_R^T B_R, so they are also the
-    eigenvalues of the r x r operator -B_R A^{-1} P_R^T, applied with one
-    sparse LU of A.  ``select`` maps an array of real roots to the index of
-    the wanted one (or None) and must choose by the smallest |t| among the
-    candidates its rule admits, so that the eigenvalues of largest |mu|
-    decide; roots with |t| above ``limit`` are not wanted.  Up to
-    :data:`DENSE_MAX` rows the r x r matrix is formed and its eigenvalues
-    come from LAPACK; beyond, from ARPACK, asking for more until a wanted
-    root is among them or the rest are too small to matter (below
-    EXTENDED_ZERO_TOL of the largest, or below 1 / limit), as
-    :meth:`ClassicalTrim.q_div` does.  When ARPACK stops short of that, the
-    root's ``searched`` bound says how far it looked, and ``warn`` gives an
-    AccuracyWarning (for a caller whose result does not report the bound).
-    Both are backward stable for the pencil; a Newton polish of the root
-    (once done here) moved none by more than 2e-14 relative, and is not done.
+    B is nonzero only on the r load rows R (the q- or parameter-dependent
+    terms), B = P_R^T B_R, so the nonzero eigenvalues of -A^{-1} B are those
+    of this r x r operator, applied with one sparse LU of A (A must be
+    regular; the pencil is equilibrated first, which moves no root).  Its
+    roots come from :func:`lvlib.stability.roots.find_root`.
     """
     A, B = _equilibrated(A, B)
     B = B.tocsr()
     B.eliminate_zeros()
     rows = np.flatnonzero(np.diff(B.indptr))
     r = rows.size
+    says = dict(what=what) if beyond is None else dict(what=what, beyond=beyond)
     if r == 0:
-        return _Root(None, limit)
+        return Condensed(0, **says)
     Br = B[rows]
     n = A.shape[0]
     lu = _lu(A)
-    if r <= DENSE_MAX:
+
+    def matrix():
         E = np.zeros((n, r))
         E[rows, np.arange(r)] = 1.0
-        mu = np.linalg.eigvals(-(Br @ lu.solve(E)))
-        scale = np.abs(mu).max(initial=0.0)
-        bound = math.inf if scale == 0 else 1.0 / (EXTENDED_ZERO_TOL * scale)
-        bound = min(bound, limit)
-        pick = _pick(mu, select)
-        return _Root(None if pick is None else float(1.0 / mu[pick].real), bound)
+        return -(Br @ lu.solve(E))
 
     def matvec(y):
         u = np.zeros(n)
-        u[rows] = np.asarray(y).ravel()
+        u[rows] = y
         return -(Br @ lu.solve(u))
 
-    op = scipy.sparse.linalg.LinearOperator((r, r), matvec=matvec, dtype=float)
-    k = ARNOLDI_K
-    v0 = np.ones(r)
-    while True:
-        kk = min(k, r - 2)
-        mu = scipy.sparse.linalg.eigs(
-            op,
-            k=kk,
-            which="LM",
-            v0=v0,
-            ncv=min(r, max(2 * kk + 1, 20)),
-            return_eigenvectors=False,
-        )
-        mag = np.abs(mu)
-        scale = mag.max()
-        if scale == 0:
-            return _Root(None, limit)
-        bound = min(1.0 / (EXTENDED_ZERO_TOL * scale), limit)
-        pick = _pick(mu, select, scale)
-        if pick is not None:
-            return _Root(float(1.0 / mu[pick].real), bound)
-        if mag.min() <= max(EXTENDED_ZERO_TOL * scale, 1.0 / limit) or kk >= r - 2:
-            return _Root(None, bound)
-        if k >= ARNOLDI_K_MAX:
-            if not warn:
-                return _Root(None, 1.0 / mag.min())
-            warnings.warn(
-                f"no wanted real root among the {kk} eigenvalues of largest "
-                "magnitude of a powered-flight pencil (the smallest "
-                f"{mag.min() / scale:.1e} of the largest); reported as none, but "
-                f"a root of magnitude above {1 / mag.min():.4g} cannot be excluded",
-                AccuracyWarning,
-                stacklevel=4,
-            )
-            return _Root(None, 1.0 / mag.min())
-        k *= 2
+    return Condensed(r, matrix=matrix, matvec=matvec, **says)
 
 
-def _pick(mu: np.ndarray, select, scale: float | None = None) -> int | None:
-    """Index into mu of the root select chooses among the real, nonzero mu."""
-    scale = np.abs(mu).max(initial=0.0) if scale is None else scale
-    if scale == 0:
-        return None
-    keep = np.flatnonzero(
-        (np.abs(mu.imag) <= EXTENDED_REAL_TOL * np.abs(mu))
-        & (np.abs(mu) > EXTENDED_ZERO_TOL * scale)
-    )
-    if keep.size == 0:
-        return None
-    i = select(1.0 / mu[keep].real)
-    return None if i is None else int(keep[i])
-
-
-def _smallest_positive(A, B) -> _Root:
-    def select(t):
-        pos = np.flatnonzero(t > 0)
-        return None if pos.size == 0 else pos[np.argmin(t[pos])]
-
-    return _roots(A, B, select)
+def _roots(A, B, select, limit: float = math.inf, warn: bool = True, **says) -> Root:
+    """The real root of det(A + t B) = 0 chosen by ``select``
+    (:func:`lvlib.stability.roots.find_root` on :func:`condensed`; ``says``:
+    its ``what`` and ``beyond``)."""
+    return find_root(condensed(A, B, **says), select, limit, warn, stacklevel=5)
 
 
 def _multiplied_lift(dv, args: dict):
@@ -1022,8 +955,10 @@ def flight_stability(
     Returns
     -------
     FlightStability
-        The results; with none of the terms on they equal
-        :func:`lvlib.divergence` and :func:`lvlib.static_margin` to round-off.
+        The results; with none of the terms on, q_div and the flexible
+        margin are :func:`lvlib.divergence`'s and :func:`lvlib.static_margin`'s
+        (the same closed-form condensation of the one pencil, for a lumped
+        vehicle equal to the bit).
     """
     v = vehicle
     if v.cna_s is None:
@@ -1074,16 +1009,28 @@ def flight_stability(
         rng = (lo, hi)
 
     with _refusals(v):
-        # divergence in q
-        N0 = _pencil(mod, terms, 0.0)
-        N1 = _pencil(mod, terms, 1.0) - N0
-        q_div = _smallest_positive(N0, N1).value
+        # divergence in q and the flexible margin: with every powered-flight
+        # term off, the classical condensation of the same pencil
+        if CLASSICAL_CLOSED_FORM and _classical(terms):
+            trim = ClassicalTrim(mod.vehicle)
+            q_div = trim.q_div(C)
+            flex = None if q is None else trim.flexible_margin(C, q)
+        else:
+            N0 = _pencil(mod, terms, 0.0)
+            N1 = _pencil(mod, terms, 1.0) - N0
+            q_div = _roots(
+                N0,
+                N1,
+                smallest_positive,
+                what=f"the powered-flight divergence pencil of {v.name}",
+                beyond=DIVERGENCE_BEYOND,
+            ).value
+            flex = None if q is None else _flexible_margin(mod, terms, q)
 
         # margins
         x_cp = float(mod.x @ C / C.sum())
         ssum = 0.0 if s is None else float(s.sum())
         rigid = (C @ (mod.x_cg - mod.x) - ssum - d @ mod.dx) / C.sum()
-        flex = None if q is None else _flexible_margin(mod, terms, q)
         index = None if q is None else (0.0 if q_div is None else q / q_div)
         sp = None
         if q is not None and rigid > 0:
@@ -1139,6 +1086,11 @@ def flight_stability(
     )
 
 
+def _classical(t: _Terms) -> bool:
+    """True when every powered-flight term is off: the classical problem."""
+    return t.T == 0 and not t.d.any() and t.lam == 0 and t.s is None
+
+
 @contextlib.contextmanager
 def _refusals(v: Vehicle):
     """Turn a singular or non-finite powered-flight system into one clear
@@ -1169,7 +1121,13 @@ def _lift_multiplier_div(mod, t: _Terms, q: float, c_in) -> float | None:
     A = _pencil(mod, t, q)  # K1 = 1
     B = A - _pencil(mod, out, q)  # d N / d K1
     # N(K1) = A + (K1 - 1) B
-    r = _roots(A, B, _nearest_nontrivial).value
+    r = _roots(
+        A,
+        B,
+        _nearest_nontrivial,
+        what=f"the lift-multiplier pencil of {mod.vehicle.name}",
+        beyond="a lift multiplier K1 with |K1 - 1| above {:.4g}",
+    ).value
     return None if r is None else float(1.0 + r)
 
 
@@ -1185,17 +1143,7 @@ def _nearest_nontrivial(r: np.ndarray) -> int | None:
     return None if ok.size == 0 else int(ok[np.argmin(np.abs(r[ok]))])
 
 
-def _below(limit: float):
-    """``select`` for the smallest positive root not above ``limit``."""
-
-    def select(t):
-        pos = np.flatnonzero((t > 0) & (t <= limit))
-        return None if pos.size == 0 else pos[np.argmin(t[pos])]
-
-    return select
-
-
-def _critical_thrust(mod, t: _Terms, q: float) -> _Root:
+def _critical_thrust(mod, t: _Terms, q: float) -> Root:
     """The smallest thrust > 0 that diverges at q, among the thrusts the
     lumped model resolves (below ``mod.axial_resolution``, the Euler load of
     its weakest segment; a root above it is a shape of one segment, which
@@ -1204,7 +1152,7 @@ def _critical_thrust(mod, t: _Terms, q: float) -> _Root:
     A = form(mod, replace(t, T=0.0), q)
     B = form(mod, replace(t, T=1.0), q) - A
     limit = _thrust_reach(mod, t, q)
-    return _roots(A, B, _below(limit), limit, False)
+    return _roots(A, B, below(limit), limit, False)
 
 
 def _thrust_reach(mod, t: _Terms, q: float) -> float:
@@ -1219,21 +1167,21 @@ def _thrust_reach(mod, t: _Terms, q: float) -> float:
     return reach
 
 
-def _critical_tail_force(mod, t: _Terms, q: float, f_tail: float) -> _Root:
+def _critical_tail_force(mod, t: _Terms, q: float, f_tail: float) -> Root:
     """Scale every axial load by k; k * (compression at x = 0+) at the
     smallest k > 0 that diverges, and |k f_tail| searched (below the
     resolved compression, as for the thrust)."""
     if t.T == 0 and not t.d.any():
         t, f_tail = replace(t, T=1.0), 1.0
     if f_tail == 0:
-        return _Root(None, 0.0)
+        return Root(None, 0.0)
     # N is affine in (T, q_axial d) jointly: scale T and d, keep the lift
     A = _axial_pencil(mod, t, q, 0.0)
     B = _axial_pencil(mod, t, q, 1.0) - A
     limit = _thrust_reach(mod, t, q) / abs(f_tail)
-    k = _roots(A, B, _below(limit), limit, False)
+    k = _roots(A, B, below(limit), limit, False)
     value = None if k.value is None else float(k.value * f_tail)
-    return _Root(value, float(k.searched * abs(f_tail)))
+    return Root(value, float(k.searched * abs(f_tail)))
 
 
 def _axial_pencil(mod, t: _Terms, q: float, k: float) -> np.ndarray:

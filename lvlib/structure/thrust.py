@@ -16,7 +16,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .._numerics import EXTENDED_REAL_TOL
+from .._numerics import REAL_TOL
 from ..model import Vehicle
 from ..model.limit import continuous
 from .beam import string_stiffness
@@ -188,9 +188,7 @@ def modes_under_thrust(
     order = np.argsort(-np.abs(mu))[:n_modes]
     mu, vec = mu[order], vec[:, order]
     om2 = 1.0 / mu
-    if np.any(np.abs(om2.imag) > EXTENDED_REAL_TOL * np.abs(om2)) or np.any(
-        om2.real <= 0
-    ):
+    if np.any(np.abs(om2.imag) > REAL_TOL * np.abs(om2)) or np.any(om2.real <= 0):
         warnings.warn(
             f"{vehicle.name}: under a thrust of {T:g} N some of the first "
             f"{n_modes} modes are not real oscillations (complex or negative "
@@ -200,7 +198,7 @@ def modes_under_thrust(
         om2 = om2.astype(complex)
         # a real omega^2 (round-off imaginary part) is real: its root is real,
         # or + i b for omega^2 < 0 (not a sign that round-off picks)
-        real = np.abs(om2.imag) <= EXTENDED_REAL_TOL * np.abs(om2)
+        real = np.abs(om2.imag) <= REAL_TOL * np.abs(om2)
         om2[real] = om2[real].real
         omega = np.sqrt(om2)
     else:

@@ -186,7 +186,8 @@ def test_ill_conditioned_margin_is_nan_with_a_warning():
     v = lvlib.load_vehicle(DATA / "ram3")
     kf = np.ones((2, v.joint_x.size))
     kf[1, v.joint_x == 10.48] = 2.7e13 / v.joint_kappa[v.joint_x == 10.48]
-    with pytest.warns(UserWarning, match=r"1 samples have NaN flexible margins"):
+    nan = r"1 samples have NaN flexible margins"
+    with pytest.warns(lvlib.AccuracyWarning, match=nan):
         df = batch_study(v, kappa_factor=kf, n_modes=0)
     assert np.isfinite(df["static_margin_flexible_m"][0])
     assert np.isnan(df["static_margin_flexible_m"][1])

@@ -17,7 +17,7 @@ def ram():
     return lvlib.load_vehicle(lvlib.data_path("ram3"))
 
 
-def test_classical_vehicle_is_answered_by_the_classical_solver(ram):
+def test_classical_vehicle_is_answered_by_the_classical_solver(ram, sparse_pencil):
     """No powered-flight term on: q_div and margins are assess()'s to the bit,
     and the powered-flight problem with every term off agrees to round-off
     (the classical problem is that problem with its terms off)."""
@@ -39,7 +39,7 @@ def test_a_term_on_moves_q_div_to_the_powered_flight_problem(ram):
     assert rep.margin.rigid == lvlib.static_margin(ram).rigid
 
 
-def test_a_large_classical_vehicle_gets_every_quantity(ram):
+def test_a_large_classical_vehicle_gets_every_quantity(ram, sparse_pencil):
     """Above the old 600-station cap with no term on, the powered-flight
     quantities are computed too (sparse), and its q_div and flexible margin
     with every term off are the classical ones (issue 20: the dense pencil

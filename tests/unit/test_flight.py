@@ -228,7 +228,7 @@ def test_classical_lift_multiplier_matches_divergence_in_c0():
 
 
 @pytest.mark.parametrize("name", ["ram3"])
-def test_all_options_off_is_lvlib(name):
+def test_all_options_off_is_lvlib(name, sparse_pencil):
     v = lvlib.load_vehicle(lvlib.data_path(name))
     fs = flight_stability(v)
     div, sm = lvlib.assess(v)
@@ -371,7 +371,7 @@ def test_modes_under_thrust_hinge():
         assert om == pytest.approx(np.sqrt(w2[0]), rel=1e-8)
 
 
-def test_defaults_come_from_the_file_and_errors():
+def test_defaults_come_from_the_file_and_errors(sparse_pencil):
     v = hinge_vehicle(X, MASS, CNA, CJ, KAPPA, thrust=2e4, speed=250.0, crossflow=True)
     fs = flight_stability(v)
     assert fs.thrust_N == 2e4 and fs.terms["crossflow"]

@@ -16,7 +16,7 @@ import scipy.sparse.linalg
 
 import lvlib
 from lvlib.model.discretize import refine_stations
-from lvlib.stability import flight
+from lvlib.stability import roots
 from lvlib.structure import influence_coefficients
 from lvlib.structure.beam import SparseBeam, string_stiffness
 
@@ -79,9 +79,9 @@ def test_dense_and_arnoldi_paths_agree(monkeypatch, kw):
     """The same pencils through LAPACK (r x r matrix formed) and through
     ARPACK (applied with the sparse LU): the eigenvalues must agree."""
     v = refine_stations(lvlib.load_vehicle(lvlib.data_path("ram3")), 4)
-    assert v.n_stations < flight.DENSE_MAX
+    assert v.n_stations < roots.DENSE_MAX
     dense = lvlib.flight_stability(v, **kw)
-    monkeypatch.setattr(flight, "DENSE_MAX", 10)
+    monkeypatch.setattr(roots, "DENSE_MAX", 10)
     arnoldi = lvlib.flight_stability(v, **kw)
     for f in (
         "q_div_Pa",
@@ -96,7 +96,7 @@ def test_dense_and_arnoldi_paths_agree(monkeypatch, kw):
             assert b == pytest.approx(a, rel=1e-10), f
 
 
-def test_terms_off_is_the_classical_problem_at_every_size():
+def test_terms_off_is_the_classical_problem_at_every_size(sparse_pencil):
     """With no term on, the powered-flight pencil (sparse, ARPACK) gives the
     classical q_div (dgeev on the lifting stations, or Arnoldi) and flexible
     margin: p = 32, and 8,000 (past the old 600-station cap)."""

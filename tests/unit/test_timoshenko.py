@@ -215,7 +215,7 @@ def _trim_q_div(v: lvlib.Vehicle) -> float:
     return float(q[q > 0].min())
 
 
-def test_divergence_with_shear_three_ways():
+def test_divergence_with_shear_three_ways(sparse_pencil):
     """RAM III with a shear stiffness: the classical condensation (slopes
     relative to the tail's centreline), the powered-flight pencil with its
     terms off and the full trim eigenproblem above give one q_div to 1e-9,
@@ -233,7 +233,7 @@ def test_divergence_with_shear_three_ways():
     assert t.q_div_dense(c) == pytest.approx(ref, rel=1e-9)
 
 
-def test_flexible_margin_with_shear_two_ways():
+def test_flexible_margin_with_shear_two_ways(sparse_pencil):
     """The classical margin and the pencil's (terms off) at one q, and the
     classical dense cross-check, agree with shear; rotary inertia does not
     enter the static problems (same margin with and without it)."""

@@ -16,7 +16,7 @@ import pytest
 from strategies import random_vehicle
 
 import lvlib
-import lvlib.stability.classical as ae
+import lvlib.stability.roots as roots
 from lvlib import divergence, static_margin
 from lvlib.model import refine_stations
 from lvlib.stability.classical import ClassicalTrim
@@ -48,13 +48,13 @@ def uniform_beam_aero():
 
 def all_paths(v, c0, q, monkeypatch):
     """(q_div, margin) from the full matrices, the reduced dense path and the
-    matrix-free path (forced by DENSE_MAX_LIFTING = 0)."""
+    matrix-free path (forced by roots.DENSE_MAX = 0)."""
     a = ClassicalTrim(v)
     c = a.coefficients(c0)
     full = a.q_div_dense(c), a.flexible_margin_dense(c, q)
     reduced = a.q_div(c), a.flexible_margin(c, q)
     with monkeypatch.context() as mp:
-        mp.setattr(ae, "DENSE_MAX_LIFTING", 0)
+        mp.setattr(roots, "DENSE_MAX", 0)
         b = ClassicalTrim(v)
         free = b.q_div(c), b.flexible_margin(c, q)
     return full, reduced, free
@@ -139,7 +139,7 @@ def test_non_diverging_vehicle_on_every_path(c0, monkeypatch):
 def test_matrix_free_against_finite_elements(monkeypatch):
     """Refined ram3 (p = 311) on the matrix-free path against lvlib.verification."""
     v = refine_stations(ram3(), 10)
-    monkeypatch.setattr(ae, "DENSE_MAX_LIFTING", 0)
+    monkeypatch.setattr(roots, "DENSE_MAX", 0)
     q = v.dynamic_pressure
     d, sm = lvlib.assess(v)
     assert d.q_div == pytest.approx(fem_divergence(v), rel=1e-8)

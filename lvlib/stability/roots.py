@@ -1,0 +1,252 @@
+r"""The real roots of a trim pencil: one driver for every static stability root.
+
+Every root lvlib's static problems ask for (the divergence dynamic pressure,
+the lift multiplier at divergence, the critical thrust and tail force) is a
+real root t of :math:`\det(A + t B) = 0`, where B is nonzero only on the r
+rows that depend on the parameter.  The roots are :math:`t = 1/\mu` for the
+nonzero eigenvalues :math:`\mu` of the r x r condensed operator
+:math:`-B_R A^{-1} P_R^T`.  Two constructions of that operator exist, and
+they are one problem:
+
+* :meth:`lvlib.stability.classical.ClassicalTrim.condensed`: the classical
+  trim problem (lift, normal inertia, bending, joints, shear) in closed form,
+  :math:`\mathrm{diag}(C_S) (\rho E)_{SS}` on the lifting stations, where A is
+  the identity bordered by the two equilibrium rows and columns and its
+  inverse is the rank-two correction E;
+* :func:`lvlib.stability.flight.condensed`: any combination of
+  LAR-12004's powered-flight terms, with one sparse LU of A (the beam's
+  recurrences, the string stiffness of the axial loads, the closure).
+
+With every powered-flight term off the two are the same matrix up to a
+similarity (tested to 1e-9 at p = 32 to 8,000); the closed form is used there
+because it costs a tenth as much (``docs/architecture.md``).  This module
+takes either and finds the root: up to :data:`DENSE_MAX` rows from LAPACK's
+eigenvalues of the formed matrix, beyond from ARPACK, asking for more
+eigenvalues of largest magnitude until the wanted root is among them or the
+rest cannot matter.  Which eigenvalue counts as real and which as zero is
+decided once, by :data:`lvlib._numerics.REAL_TOL` and
+:data:`lvlib._numerics.ZERO_TOL`.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+import scipy.sparse.linalg
+from scipy.linalg.lapack import dgeev
+
+from .._numerics import ARNOLDI_K, ARNOLDI_K_MAX, REAL_TOL, ZERO_TOL
+from ..errors import AccuracyWarning
+
+__all__ = [
+    "DENSE_MAX",
+    "DIVERGENCE_BEYOND",
+    "Condensed",
+    "Root",
+    "below",
+    "dense_path",
+    "find_root",
+    "real_nonzero",
+    "smallest_positive",
+    "smallest_positive_roots",
+]
+
+#: Up to this many rows the condensed operator is formed and its eigenvalues
+#: come from LAPACK; beyond, from ARPACK (at least 40 rows go to LAPACK:
+#: ARPACK needs room for its Krylov basis).
+DENSE_MAX = 300
+
+
+#: What an unsettled divergence search cannot exclude (:attr:`Condensed.beyond`).
+DIVERGENCE_BEYOND = "a divergence at q above {:.4g} Pa"
+
+
+def dense_path(n: int) -> bool:
+    """True when an operator of n rows is formed and solved by LAPACK."""
+    return n <= max(DENSE_MAX, 40)
+
+
+@dataclass(frozen=True)
+class Condensed:
+    """The r x r operator -B_R A^{-1} P_R^T of a pencil A + t B.
+
+    Attributes
+    ----------
+    size : int
+        r, the number of parameter-dependent rows.
+    matrix : callable or None
+        Returns the formed r x r matrix (used when :func:`dense_path` holds).
+    matvec : callable or None
+        y -> the operator applied to y (used otherwise).
+    what : str
+        What the operator is, for a warning (e.g. "the divergence operator of
+        ram3").
+    beyond : str
+        What a warning says cannot be excluded, formatted with the bound
+        (e.g. "a divergence at q above {:.4g} Pa").
+    """
+
+    size: int
+    matrix: Callable[[], np.ndarray] | None = None
+    matvec: Callable[[np.ndarray], np.ndarray] | None = None
+    what: str = "a trim pencil"
+    beyond: str = "a root of magnitude above {:.4g}"
+
+
+class Root(NamedTuple):
+    """A root of a pencil, or None, and the |t| up to which every root was
+    examined (beyond it, roots are taken as at infinity: eigenvalues mu at or
+    below ZERO_TOL of the largest, or not computed by ARPACK)."""
+
+    value: float | None
+    searched: float
+
+
+def real_nonzero(mu: np.ndarray, scale: np.ndarray | float) -> np.ndarray:
+    """Which eigenvalues mu count as real and nonzero: |Im mu| <= REAL_TOL
+    |mu| and |mu| > ZERO_TOL ``scale`` (the largest magnitude); stacked
+    along the last axis when ``scale`` has a trailing axis of one."""
+    mag = np.abs(mu)
+    return (np.abs(mu.imag) <= REAL_TOL * mag) & (mag > ZERO_TOL * scale)
+
+
+def smallest_positive(t: np.ndarray) -> int | None:
+    """``select`` for the smallest positive root (a divergence dynamic
+    pressure)."""
+    pos = np.flatnonzero(t > 0)
+    return None if pos.size == 0 else int(pos[np.argmin(t[pos])])
+
+
+def below(limit: float):
+    """``select`` for the smallest positive root not above ``limit``."""
+
+    def select(t):
+        pos = np.flatnonzero((t > 0) & (t <= limit))
+        return None if pos.size == 0 else int(pos[np.argmin(t[pos])])
+
+    return select
+
+
+def smallest_positive_roots(mu: np.ndarray) -> np.ndarray:
+    """The smallest positive root 1/mu of each row of stacked eigenvalues
+    ``mu`` (..., r) under the rule of :func:`real_nonzero`; NaN where none
+    (``batch_study``'s vectorised form of :func:`find_root` with
+    :func:`smallest_positive`)."""
+    scale = np.abs(mu).max(axis=-1, keepdims=True)
+    ok = real_nonzero(mu, scale) & (mu.real > 0) & (scale > 0)
+    top = np.where(ok, mu.real, -np.inf).max(axis=-1)
+    with np.errstate(divide="ignore"):
+        return np.where(np.isfinite(top), 1.0 / top, np.nan)
+
+
+def _pick(mu: np.ndarray, select, scale: float) -> int | None:
+    """Index into mu of the root ``select`` chooses among the real, nonzero mu."""
+    if scale == 0:
+        return None
+    keep = np.flatnonzero(real_nonzero(mu, scale))
+    if keep.size == 0:
+        return None
+    i = select(1.0 / mu[keep].real)
+    return None if i is None else int(keep[i])
+
+
+def find_root(
+    op: Condensed,
+    select=smallest_positive,
+    limit: float = math.inf,
+    warn: bool = True,
+    stacklevel: int = 3,
+) -> Root:
+    """The real finite root t of det(A + t B) = 0 chosen by ``select``.
+
+    Parameters
+    ----------
+    op : Condensed
+        The condensed operator -B_R A^{-1} P_R^T (its eigenvalues are 1/t).
+    select : callable
+        Maps an array of real roots to the index of the wanted one, or None;
+        it must choose by the smallest |t| among the candidates its rule
+        admits, so that the eigenvalues of largest |mu| decide.
+    limit : float
+        Roots with |t| above it are not wanted (and need not be searched).
+    warn : bool
+        When ARPACK stops short of settling the question, give an
+        AccuracyWarning (for a caller whose result does not report
+        ``searched``).
+    stacklevel : int
+        Of that warning.
+
+    Returns
+    -------
+    Root
+        The root (None if none) and the |t| up to which every root was
+        examined.  Both LAPACK's and ARPACK's eigenvalues are backward
+        stable for the operator.
+    """
+    r = op.size
+    if r == 0:
+        return Root(None, limit)
+    if dense_path(r):
+        K = np.array(op.matrix(), dtype=float, order="F")
+        if not np.isfinite(K).all():
+            raise OverflowError(f"{op.what} is not finite")
+        # LAPACK directly: numpy.linalg.eigvals costs 4 x dgeev at this size
+        re, im, _, _, info = dgeev(K, compute_vl=0, compute_vr=0, overwrite_a=1)
+        if info != 0:
+            raise np.linalg.LinAlgError(
+                f"the eigenvalues of {op.what} did not converge (LAPACK dgeev "
+                f"info = {info})"
+            )
+        mu = re + 1j * im
+        scale = float(np.abs(mu).max(initial=0.0))
+        bound = math.inf if scale == 0 else 1.0 / (ZERO_TOL * scale)
+        bound = min(bound, limit)
+        pick = _pick(mu, select, scale)
+        return Root(None if pick is None else float(1.0 / mu[pick].real), bound)
+
+    def matvec(y):
+        return op.matvec(np.asarray(y).reshape(-1))
+
+    lin = scipy.sparse.linalg.LinearOperator((r, r), matvec=matvec, dtype=float)
+    k = ARNOLDI_K
+    v0 = np.ones(r)  # reproducible results
+    while True:
+        kk = min(k, r - 2)
+        mu = scipy.sparse.linalg.eigs(
+            lin,
+            k=kk,
+            which="LM",
+            v0=v0,
+            ncv=min(r, max(2 * kk + 1, 20)),
+            return_eigenvectors=False,
+        )
+        mag = np.abs(mu)
+        scale = float(mag.max())
+        if scale == 0:
+            return Root(None, limit)
+        bound = min(1.0 / (ZERO_TOL * scale), limit)
+        pick = _pick(mu, select, scale)
+        if pick is not None:
+            return Root(float(1.0 / mu[pick].real), bound)
+        # the kk of largest magnitude hold no wanted root: none outside them
+        # is wanted when the smallest of them is already "zero" or beyond
+        # the limit
+        if mag.min() <= max(ZERO_TOL * scale, 1.0 / limit):
+            return Root(None, bound)
+        if k >= ARNOLDI_K_MAX or kk >= r - 2:
+            if warn:
+                warnings.warn(
+                    f"no wanted real root among the {kk} eigenvalues of largest "
+                    f"magnitude of {op.what} (the smallest {mag.min() / scale:.1e} "
+                    f"of the largest); reported as none, but "
+                    f"{op.beyond.format(1 / mag.min())} cannot be excluded",
+                    AccuracyWarning,
+                    stacklevel=stacklevel,
+                )
+            return Root(None, 1.0 / mag.min())
+        k *= 2

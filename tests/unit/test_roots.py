@@ -1,0 +1,167 @@
+"""One driver for the roots of every trim pencil (lvlib.stability.roots).
+
+The classical problem and the powered-flight problem are one pencil; the
+classical condensation and the sparse LU are two constructions of the same
+condensed operator -B_R A^-1 P_R^T, whose eigenvalues mu are 1/q of the
+roots.  These tests hold the driver to roots known by construction, and the
+two constructions to one spectrum.
+"""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import lvlib
+from lvlib._numerics import REAL_TOL, ZERO_TOL
+from lvlib.model import refine_stations
+from lvlib.stability import classical, flight, roots
+from lvlib.stability.roots import (
+    Condensed,
+    below,
+    find_root,
+    smallest_positive,
+    smallest_positive_roots,
+)
+
+
+def similar(mu, seed=0):
+    """A nonsymmetric matrix with eigenvalues ``mu`` (a real pair a +/- bi
+    given as the two conjugates): V diag(mu) V^-1 made real by the 2 x 2 real
+    block [[a, b], [-b, a]] for each pair."""
+    rng = np.random.default_rng(seed)
+    n = len(mu)
+    D = np.zeros((n, n))
+    i = 0
+    mu = list(mu)
+    while i < n:
+        z = mu[i]
+        if abs(np.imag(z)) > 0:
+            a, b = z.real, abs(z.imag)
+            D[i : i + 2, i : i + 2] = [[a, b], [-b, a]]
+            i += 2
+        else:
+            D[i, i] = z.real
+            i += 1
+    V = np.eye(n) + 0.3 * rng.standard_normal((n, n)) / np.sqrt(n)
+    return V @ D @ np.linalg.inv(V)
+
+
+def dense(K):
+    return Condensed(K.shape[0], matrix=lambda: K.copy(), matvec=lambda y: K @ y)
+
+
+def test_smallest_positive_root_among_real_ones():
+    """mu = 4, 2, -3, 1 +/- 1i: the real positive mu are 4 and 2, so the
+    smallest positive root is t = 1/4; the complex pair is not a root."""
+    K = similar([4.0, 2.0, -3.0, 1 + 1j, 1 - 1j] + [0.0] * 35)
+    r = find_root(dense(K))
+    assert r.value == pytest.approx(0.25, rel=1e-12)
+    # every root up to 1 / (ZERO_TOL * max |mu|) was examined
+    assert r.searched == pytest.approx(1 / (ZERO_TOL * 4.0), rel=1e-12)
+    # below(0.2) admits none: 1/4 and 1/2 are above it
+    assert find_root(dense(K), below(0.2), 0.2).value is None
+
+
+def test_round_off_eigenvalues_are_no_roots():
+    """A positive mu at 1e-11 of the largest is zero to the rule (a root
+    1e11 times the smallest, no answer); a real mu with a round-off
+    imaginary part (1e-9 relative) is real; one with 1e-6 is not."""
+    tiny = similar([-1.0, 1e-11] + [0.0] * 40)
+    assert find_root(dense(tiny)).value is None
+    mu = np.array([-1.0, 0.5 + 0.5e-9j, 0.25 + 0.25e-6j])
+    assert smallest_positive_roots(mu) == pytest.approx(2.0)
+    assert 1e-9 < REAL_TOL < 1e-6
+    stacked = np.array([[-1.0, 2.0, 0.5], [-1.0, -2.0, 1e-12]])
+    out = smallest_positive_roots(stacked)
+    assert out[0] == pytest.approx(0.5) and np.isnan(out[1])
+
+
+def test_dense_and_arnoldi_agree(monkeypatch):
+    """An operator of 400 rows with eigenvalues 1/k^2 (k = 1 ... 400) of
+    alternating sign and a complex pair on top: the smallest positive root
+    is t = 1 (mu = 1) on both paths."""
+    k = np.arange(1, 399)
+    mu = list(np.where(k % 2 == 1, 1.0, -1.0) / k**2) + [1.5 + 0.5j, 1.5 - 0.5j]
+    K = similar(mu, seed=1)
+    assert not roots.dense_path(K.shape[0])
+    arnoldi = find_root(dense(K)).value
+    monkeypatch.setattr(roots, "DENSE_MAX", 1000)
+    assert roots.dense_path(K.shape[0])
+    lapack = find_root(dense(K)).value
+    assert arnoldi == pytest.approx(1.0, rel=1e-10)
+    assert lapack == pytest.approx(1.0, rel=1e-10)
+
+
+def test_arnoldi_shortfall_is_an_accuracy_warning():
+    """No positive root among eigenvalues that decay too slowly to settle
+    the question within ARNOLDI_K_MAX: an AccuracyWarning, and the searched
+    bound says how far the roots were examined."""
+    n = 2000
+    mu = -1.0 / np.arange(1, n + 1)  # all negative, slowly decaying
+    op = Condensed(n, matvec=lambda y: mu * y, what="a test operator")
+    with pytest.warns(lvlib.AccuracyWarning, match="a test operator"):
+        r = find_root(op)
+    assert r.value is None and np.isfinite(r.searched)
+    assert r.searched < 1 / (ZERO_TOL * 1.0)
+
+
+def spectra(monkeypatch, v, **kw):
+    """The condensed divergence operators of flight_stability's two paths,
+    recorded where they reach find_root: the classical closed form, and the
+    sparse pencil (CLASSICAL_CLOSED_FORM off)."""
+    seen = []
+
+    def record(module):
+        real = module.find_root
+
+        def spy(op, *a, **k):
+            if op.size:
+                seen.append(np.linalg.eigvals(op.matrix()))
+            return real(op, *a, **k)
+
+        monkeypatch.setattr(module, "find_root", spy)
+
+    record(classical)
+    lvlib.flight_stability(v, **kw)
+    closed = seen[0]
+    seen.clear()
+    record(flight)
+    monkeypatch.setattr(flight, "CLASSICAL_CLOSED_FORM", False)
+    lvlib.flight_stability(v, **kw)
+    return closed, seen[0]  # the q pencil is the first root asked for
+
+
+def nonzero_sorted(mu):
+    mu = mu[np.abs(mu) > 1e-10 * np.abs(mu).max()]
+    return mu[np.lexsort((mu.imag, mu.real))]
+
+
+@pytest.mark.parametrize("refine, shear", [(1, False), (4, False), (1, True)])
+def test_two_constructions_one_spectrum(monkeypatch, refine, shear):
+    """With every powered-flight term off the classical condensation
+    diag(C_S) (rho E)_SS and the sparse pencil's -B_R A^-1 P_R^T have the same
+    nonzero eigenvalues (they are one operator up to a similarity and zero
+    rows: the pencil's load rows off the lifting stations carry no q term),
+    not only the same largest one: RAM III (four joints), refined, and with
+    a shear stiffness."""
+    v = refine_stations(lvlib.load_vehicle(lvlib.data_path("ram3")), refine)
+    if shear:
+        v = replace(v, kga=np.linspace(1e7, 3e7, v.ei.size))
+    closed, sparse = spectra(monkeypatch, v, thrust=0.0, drag=False)
+    a, b = nonzero_sorted(closed), nonzero_sorted(sparse)
+    assert a.size == b.size
+    scale = np.abs(a).max()
+    assert np.abs(a - b).max() <= 1e-9 * scale
+
+
+def test_the_classical_problem_is_the_pencil_with_its_terms_off():
+    """flight_stability with every term off and lvlib.assess are one
+    computation: equal to the bit (and the sparse pencil agrees to 1e-9,
+    tests/unit/test_sparse_beam.py)."""
+    ram = lvlib.load_vehicle(lvlib.data_path("ram3"))
+    fs = lvlib.flight_stability(ram, thrust=0.0)
+    d, m = lvlib.assess(ram)
+    assert fs.q_div_Pa == d.q_div
+    assert fs.static_margin_flexible_m == m.flexible
+    assert smallest_positive(np.array([-1.0, 3.0, 2.0])) == 2
