@@ -21,11 +21,14 @@ __all__ = [
     "NEUTRAL_TOL",
     "RCOND_MIN",
     "REAL_TOL",
+    "ROUNDOFF_GROWTH",
+    "ROUNDOFF_MEASURED",
     "TOTAL_LIFT_TOL",
     "TRIVIAL_MULTIPLIER_TOL",
     "ZERO_TOL",
     "check_lift",
     "check_q",
+    "roundoff",
 ]
 
 #: An eigenvalue mu of a condensed trim operator (its roots are t = 1/mu;
@@ -39,6 +42,17 @@ __all__ = [
 #: round-off, and a root 1e10 times the smallest one is no answer.
 REAL_TOL = 1e-8
 ZERO_TOL = 1e-10
+#: The round-off of the trim problems: q_div and the flexible margin at q
+#: round to about ROUNDOFF_GROWTH eps q / q_s, with q / q_s the size of the
+#: q-dependent part of the trim operator (q C rho), measured on random
+#: vehicles against the full p x p formulation (tests/unit/test_fuzz_paths.py).
+ROUNDOFF_GROWTH = 100.0
+#: The size of q C rho up to which that law was checked (q up to 1e8 q_s and a
+#: vehicle that barely diverges, q / q_s = 3e9); beyond it the round-off of
+#: the flexible margin is not estimated (as q grows past every divergence the
+#: margin tends to a finite limit, which the margin system, dominated by q C
+#: rho, reaches to about eps cond(C rho) instead).
+ROUNDOFF_MEASURED = 1e8
 #: A lift multiplier |K1| at or below this is the trivial root K1 = 0 (no
 #: aerodynamic load at all), not a divergence.
 TRIVIAL_MULTIPLIER_TOL = 1e-8
@@ -58,6 +72,12 @@ GMRES_ACCEPT = 1e3 * GMRES_RTOL
 #: ARNOLDI_K_MAX.
 ARNOLDI_K = 8
 ARNOLDI_K_MAX = 64
+
+
+def roundoff(growth: float) -> float:
+    """The relative round-off of a trim result whose q-dependent operator has
+    size ``growth`` (q / q_s): ROUNDOFF_GROWTH eps growth."""
+    return ROUNDOFF_GROWTH * float(np.finfo(float).eps) * float(growth)
 
 
 def check_q(q: float | None, name: str = "q") -> float | None:

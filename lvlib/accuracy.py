@@ -13,6 +13,11 @@ not even two digits are right, a :class:`lvlib.VehicleDataError`).
 * ``FLIGHT_CONTINUOUS_RTOL``: the same for the powered-flight quantities, whose
   pencils are unsymmetric and whose meshes are capped lower (each mesh is a dense
   O(p^3) solve).
+* ``STABILITY_RTOL``: q_div and the flexible margin of a lumped vehicle,
+  relative (the dense and matrix-free paths agree to it); where round-off
+  alone may exceed it (a vehicle stiff against its lift, q far above the
+  dynamic pressure q_s at which the lift's elastic twist is of order one),
+  an AccuracyWarning states the estimate.
 * ``LOST_RTOL``: an estimated frequency error beyond which a mode is an error,
   not a number with a warning; ``SHAPE_LOST`` the same for shapes, slopes and
   moments (an estimate of 1: not one correct digit).
@@ -29,6 +34,7 @@ __all__ = [
     "LOST_RTOL",
     "SHAPE_LOST",
     "SHAPE_RTOL",
+    "STABILITY_RTOL",
 ]
 
 #: Relative accuracy promised for frequencies; modes whose error estimate
@@ -46,6 +52,10 @@ LOST_RTOL = 1e-2
 #: modes of an all-modes call on hard data are often estimated a few 1e-2 off,
 #: pessimistically, and are still useful.)
 SHAPE_LOST = 1.0
+#: Relative accuracy promised for q_div and the flexible margin of a lumped
+#: vehicle (the paths agree to it: tests/unit/test_fuzz_paths.py); where the
+#: round-off estimate exceeds it, an AccuracyWarning.
+STABILITY_RTOL = 1e-9
 #: Default relative tolerance of the continuous-limit solvers.
 CONTINUOUS_RTOL = 1e-8
 #: Default relative tolerance of the continuous limit of the flight quantities.

@@ -20,9 +20,12 @@ from numpy.typing import ArrayLike
 from ._numerics import (
     NEUTRAL_TOL,
     RCOND_MIN,
+    ROUNDOFF_MEASURED,
     TOTAL_LIFT_TOL,
     check_q,
+    roundoff,
 )
+from .accuracy import STABILITY_RTOL
 from .errors import AccuracyWarning
 from .model import Vehicle
 from .model.discretize import scale_stiffness, stiffness_segments
@@ -256,6 +259,10 @@ class _Study:
             self.stability_size = 3 * S.size * p + 6 * S.size**2
         self.bad_modes: list[int] = []
         self.bad_margin: list[int] = []
+        # samples whose q_div or margin round-off may exceed STABILITY_RTOL,
+        # and the largest such estimate
+        self.rough: list[int] = []
+        self.rough_est = 0.0
 
     # -- the flexure parts -------------------------------------------------------
     def sigma_flex(self, A, B):
@@ -404,7 +411,9 @@ class _Study:
 
         out = {"cna_s0_m2": cna_s0.copy()}
         out["q_Pa"] = np.full(n, np.nan) if q is None else q
-        out["q_div_Pa"] = each(self.q_div(rows, kap, c, m / M[:, None], x_cg, arm))
+        out["q_div_Pa"] = each(
+            self.q_div(start, n, rows, kap, c, m / M[:, None], x_cg, arm)
+        )
         with np.errstate(divide="ignore", invalid="ignore"):
             qd = out["q_div_Pa"]
             index = np.where(np.isnan(qd), 0.0, out["q_Pa"] / qd)
@@ -419,7 +428,7 @@ class _Study:
         out["statically_stable"] = each(arm > 0)
         return out
 
-    def q_div(self, rows, kap, c, mM, x_cg, arm):
+    def q_div(self, start, n, rows, kap, c, mM, x_cg, arm):
         """Largest positive real eigenvalue of diag(C_S) (rho E)_SS, stacked.
 
         Over S1 (the lifting stations but the clamp), with f1 = m / M,
@@ -451,7 +460,20 @@ class _Study:
                 f"{self.vehicle.name}: the divergence matrices are not finite "
                 "(q C_N_alpha S or the influence coefficients overflow)"
             ) from None
-        return smallest_positive_roots(lam)
+        qd = smallest_positive_roots(lam)
+        # the single call's round-off estimate (lvlib.stability.roots)
+        with np.errstate(invalid="ignore"):
+            est = roundoff(1.0) * qd * np.abs(K).sum(axis=-1).max(axis=-1)
+        self._rough(start, n, est)
+        return qd
+
+    def _rough(self, start, n, est):
+        """Record the samples whose round-off estimate exceeds STABILITY_RTOL
+        (``est`` per sample, or one for the chunk)."""
+        over = np.broadcast_to(np.nan_to_num(est) > STABILITY_RTOL, (n,))
+        if over.any():
+            self.rough += (start + np.flatnonzero(over)).tolist()
+            self.rough_est = max(self.rough_est, float(np.nanmax(est)))
 
     def margin(self, start, rows, kap, c, q, x_cg, R, W):
         """Flexible margins from (I - q diag(C_S) G) g_S = -C_S with
@@ -489,6 +511,10 @@ class _Study:
         if bad.any():
             self.bad_margin += (start + np.flatnonzero(bad)).tolist()
             xm[bad] = np.nan
+        # || q C G ||_inf: the row sums less the identity's (the single call's)
+        with np.errstate(all="ignore"):
+            est = roundoff(1.0) * np.where(bad, 0.0, (1.0 / scale).max(axis=1) - 1.0)
+        self._rough(start, xm.size, est)
         return xm
 
     def report(self):
@@ -507,6 +533,17 @@ class _Study:
                     AccuracyWarning,
                     stacklevel=3,
                 )
+        if self.rough:
+            rough = sorted(set(self.rough))
+            warnings.warn(
+                f"{self.vehicle.name}: {len(rough)} samples have q_div or flexible "
+                f"margins computed to about {self.rough_est:.0e} relative only "
+                "(round-off: variants very stiff against their lift; estimates "
+                f"above {roundoff(ROUNDOFF_MEASURED):.0e} are beyond where lvlib's "
+                f"law was checked); first: {rough[:5]}",
+                AccuracyWarning,
+                stacklevel=3,
+            )
 
 
 def _projected(sigma, m, R, W):

@@ -54,10 +54,13 @@ from .._numerics import (
     GMRES_RTOL,
     NEUTRAL_TOL,
     RCOND_MIN,
+    ROUNDOFF_MEASURED,
     check_lift,
     check_q,
+    roundoff,
 )
-from ..errors import VehicleDataError
+from ..accuracy import STABILITY_RTOL
+from ..errors import AccuracyWarning, VehicleDataError
 from ..model import DistributedVehicle, Vehicle
 from ..model.limit import continuous
 from ..structure import influence_coefficients, rigid_body_basis
@@ -412,9 +415,22 @@ class ClassicalTrim:
         if not cS.any():  # no lift off the clamp: the operator is zero
             return Condensed(0, **says)
         if dense_path(S.size):
-            matrix = lambda: self._trim_matrix(c, arm)  # noqa: E731
-            return Condensed(S.size, matrix=matrix, **says)
-        return Condensed(S.size, matvec=self._trim_matvec(c), **says)
+            K = []  # formed once, for the eigenvalues and the norm
+
+            def matrix():
+                K.append(self._trim_matrix(c, arm))
+                return K[-1]
+
+            def norm():  # ||K||_inf
+                return float(np.abs(K[-1]).sum(axis=1).max())
+
+            return Condensed(S.size, matrix=matrix, norm=norm, **says)
+        matvec = self._trim_matvec(c)
+
+        def norm():  # ||K||_inf by the action on the ones (exact for K >= 0)
+            return float(np.abs(matvec(np.ones(S.size))).max())
+
+        return Condensed(S.size, matvec=matvec, norm=norm, **says)
 
     def _trim_matrix(self, c: np.ndarray, arm: float) -> np.ndarray:
         """E diag(C) rho -> diag(C_S) (rho E)_SS: rho_SS plus the two rank-one
@@ -483,16 +499,32 @@ class ClassicalTrim:
                 rows = self.rho_rows
                 K = rows[:, S] - (rows @ self.W) @ R_S.T
                 K *= -q * cS[:, None]
+                growth = np.abs(K).sum(axis=1).max()  # || q C G ||_inf
                 K[np.diag_indices_from(K)] += 1.0
                 if not np.isfinite(K).all():
                     raise ValueError(self._overflow(c, "the flexible-margin matrix", q))
                 g = self._solve_margin(K, -cS, c, q)
             else:
-                g = self._margin_gmres(c, q, S, self.rho_W[S], R_S, cS)
+                g, growth = self._margin_gmres(c, q, S, self.rho_W[S], R_S, cS)
             total = g.sum()
             xm = self.x_cg - (self.x[S] @ g) / total
         if not np.isfinite(xm):
             raise ValueError(self._overflow(c, "the flexible margin", q))
+        est = roundoff(growth)
+        if est > STABILITY_RTOL:
+            warnings.warn(
+                f"{self._where(c[0])}: the flexible margin at q = {q:g} Pa is "
+                + (
+                    f"computed to about {est:.0e} relative only"
+                    if growth <= ROUNDOFF_MEASURED
+                    else "of unestimated accuracy"
+                )
+                + f": q C_N_alpha S rho is {growth:.1e} (a vehicle very stiff "
+                "against its lift, or q far above it), and round-off grows with "
+                f"it (lvlib's estimate holds up to {ROUNDOFF_MEASURED:.0e})",
+                AccuracyWarning,
+                stacklevel=3,
+            )
         return float(xm)
 
     def _solve_margin(self, K, b, c, q) -> np.ndarray:
@@ -529,6 +561,10 @@ class ClassicalTrim:
             op, -cS, rtol=GMRES_RTOL, atol=0.0, restart=min(n, 200), maxiter=20
         )
         res = np.linalg.norm(matvec(g) + cS) / np.linalg.norm(cS)
+        # || q C G ||_inf estimated by its action on the ones (exact for a
+        # nonnegative C G; the round-off warning's size, not a bound)
+        ones = np.ones(n)
+        growth = float(np.abs(matvec(ones) - ones).max())
         # Judged by the true residual, recomputed: GMRES's own info != 0 only
         # says it stopped short of its (very strict) rtol, which refused
         # well-conditioned systems whose residual was 4e-13 (issue 20)
@@ -539,7 +575,7 @@ class ClassicalTrim:
                 "system is singular or ill-conditioned there (q/q_div = "
                 f"{self._index(c, q)})"
             )
-        return g
+        return g, growth
 
     def _overflow(self, c, what: str, q: float | None = None) -> str:
         at = "" if q is None else f" at q = {q:g} Pa"

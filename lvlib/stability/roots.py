@@ -40,7 +40,8 @@ import numpy as np
 import scipy.sparse.linalg
 from scipy.linalg.lapack import dgeev
 
-from .._numerics import ARNOLDI_K, ARNOLDI_K_MAX, REAL_TOL, ZERO_TOL
+from .._numerics import ARNOLDI_K, ARNOLDI_K_MAX, REAL_TOL, ZERO_TOL, roundoff
+from ..accuracy import STABILITY_RTOL
 from ..errors import AccuracyWarning
 
 __all__ = [
@@ -89,6 +90,10 @@ class Condensed:
     beyond : str
         What a warning says cannot be excluded, formatted with the bound
         (e.g. "a divergence at q above {:.4g} Pa").
+    norm : callable or None
+        Returns ||K||_inf (or an estimate) in the problem's own scaling, for
+        the round-off estimate of a root; None: the spectral radius is used
+        (an equilibrated operator's norm says nothing of its round-off).
     """
 
     size: int
@@ -96,6 +101,7 @@ class Condensed:
     matvec: Callable[[np.ndarray], np.ndarray] | None = None
     what: str = "a trim pencil"
     beyond: str = "a root of magnitude above {:.4g}"
+    norm: Callable[[], float] | None = None
 
 
 class Root(NamedTuple):
@@ -207,7 +213,9 @@ def find_root(
         bound = math.inf if scale == 0 else 1.0 / (ZERO_TOL * scale)
         bound = min(bound, limit)
         pick = _pick(mu, select, scale)
-        return Root(None if pick is None else float(1.0 / mu[pick].real), bound)
+        if pick is None:
+            return Root(None, bound)
+        return _found(op, mu[pick], scale, bound, stacklevel)
 
     def matvec(y):
         return op.matvec(np.asarray(y).reshape(-1))
@@ -232,7 +240,7 @@ def find_root(
         bound = min(1.0 / (ZERO_TOL * scale), limit)
         pick = _pick(mu, select, scale)
         if pick is not None:
-            return Root(float(1.0 / mu[pick].real), bound)
+            return _found(op, mu[pick], scale, bound, stacklevel)
         # the kk of largest magnitude hold no wanted root: none outside them
         # is wanted when the smallest of them is already "zero" or beyond
         # the limit
@@ -250,3 +258,23 @@ def find_root(
                 )
             return Root(None, 1.0 / mag.min())
         k *= 2
+
+
+def _found(op: Condensed, mu: complex, scale: float, bound: float, stacklevel: int):
+    """The root 1/mu, with an AccuracyWarning when round-off alone may move it
+    by more than STABILITY_RTOL: a root far above the operator's own scale
+    (|t| ||K|| >> 1: a vehicle very stiff against its lift) is computed to
+    about ROUNDOFF_GROWTH eps ||K|| / |mu| relative (the law of
+    :data:`lvlib._numerics.ROUNDOFF_GROWTH`; ||K|| from ``op.norm``, else the
+    spectral radius ``scale``)."""
+    norm = scale if op.norm is None else max(float(op.norm()), scale)
+    est = roundoff(norm / abs(mu))
+    if est > STABILITY_RTOL:
+        warnings.warn(
+            f"{op.what}: round-off limits the root's relative accuracy to about "
+            f"{est:.0e} (the root is {norm / abs(mu):.1e} times the scale of the "
+            "operator: a vehicle very stiff against its lift)",
+            AccuracyWarning,
+            stacklevel=stacklevel + 1,
+        )
+    return Root(float(1.0 / mu.real), bound)

@@ -13,6 +13,7 @@ import os
 import shutil
 import warnings
 from contextlib import redirect_stderr, redirect_stdout
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -278,24 +279,56 @@ def test_small_dense_margin_agrees_with_the_full_system(seed, p, f):
     assert small == pytest.approx(dense, rel=rel, abs=rel * 1e-3 * v.length)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="found by the fuzz test: at q / q_s ~ 5e9 the two margin paths "
-    "differ by 3e-7 and the two q_div by 3e-6, without a warning (issue 20 "
-    "follow-up for the stability solvers)",
-)
 def test_margin_paths_on_a_vehicle_that_barely_diverges():
     """lifting_vehicle(default_rng(69744823), 46): q_div = 1.6e15 Pa, 5.8e9
     times q_s; at q = q_div / 2 the lifting-station margin (0.828174447 m) and
     the full system's (0.828174672 m) differ by 2.7e-7, and q_div and
-    q_div_dense by 3e-6: the README's 1e-9 between the paths, or an
-    AccuracyWarning, is what the contract asks."""
+    q_div_dense by 3e-6: beyond the 1e-9 between the paths
+    (lvlib.accuracy.STABILITY_RTOL), so each must come with an
+    AccuracyWarning, whose estimate (100 eps q ||q-part||, the fuzz tests'
+    law) covers the disagreement.  (Found by the fuzz test; a strict xfail
+    until the solvers flagged it.)"""
     v = lifting_vehicle(np.random.default_rng(69744823), 46)
     trim = ClassicalTrim(v)
     c = trim.coefficients(None)
-    q_div = trim.q_div(c)
-    assert q_div == pytest.approx(trim.q_div_dense(c), rel=MARGIN_RTOL)
+    eps = np.finfo(float).eps
+    with pytest.warns(lvlib.AccuracyWarning, match="round-off limits the root"):
+        q_div = trim.q_div(c)
+    K = trim.condensed(c).matrix()
+    est = 100 * eps * q_div * np.abs(K).sum(axis=1).max()
+    assert 1e-9 < abs(q_div / trim.q_div_dense(c) - 1) <= est
     q = q_div / 2
-    assert trim.flexible_margin(c, q) == pytest.approx(
-        trim.flexible_margin_dense(c, q), rel=MARGIN_RTOL
-    )
+    with pytest.warns(lvlib.AccuracyWarning, match=r"computed to about (\S+) rel"):
+        margin = trim.flexible_margin(c, q)
+    S = trim.S
+    G = trim.rho_rows[:, S] - (trim.rho_rows @ trim.W) @ trim.R[S].T
+    est = 100 * eps * q * np.abs(c[S, None] * G).sum(axis=1).max()
+    assert 1e-9 < abs(margin / trim.flexible_margin_dense(c, q) - 1) <= est
+
+
+def test_batch_study_flags_the_same_vehicle():
+    """batch_study's stacked kernels solve the same condensation and say the
+    same: one AccuracyWarning naming the samples; the values are the single
+    calls' to the stated round-off (7e-6: numpy's stacked eigvals and the
+    single call's dgeev differ by 1e-9 here, against 1e-12 on RAM III)."""
+    v = lifting_vehicle(np.random.default_rng(69744823), 46)
+    trim = ClassicalTrim(v)
+    with pytest.warns(lvlib.AccuracyWarning):
+        q_div = trim.q_div(trim.coefficients(None))
+    v = replace(v, dynamic_pressure=q_div / 2)
+    with pytest.warns(lvlib.AccuracyWarning, match=r"2 samples have q_div or flex"):
+        df = lvlib.batch_study(v, cna_s0=[v.cna_s[0]] * 2, n_modes=0)
+    assert df["q_div_Pa"][0] == pytest.approx(q_div, rel=7e-6)
+
+
+def test_no_round_off_warning_on_the_paper_vehicle():
+    """RAM III at its flight q and near q_div: q ||q C rho|| is of order one,
+    round-off is far below 1e-9, and nothing is said."""
+    import warnings
+
+    ram = lvlib.load_vehicle(lvlib.data_path("ram3"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", lvlib.AccuracyWarning)
+        d, _ = lvlib.assess(ram)
+        lvlib.static_margin(ram, 0.99 * d.q_div)
+        lvlib.flight_stability(ram, thrust=2e5)
