@@ -10,10 +10,13 @@ With ``--large``: RAM III refined to p = 96,876 stations, with a thrust of
 2e5 N: powered-flight q_div and flexible margin (and all of
 ``flight_stability``) against the classical ``lvlib.assess`` of the same
 vehicle, side by side over the rounds, and the process's peak memory (target:
-within 5 times the classical, under 1 GB).  q_div + margin runs twice per
-round: as lvlib does it (the margin's system by LAPACK's banded LU beyond
-``flight.BANDED_MIN`` stations) and with SuperLU for every system
-(``flight.BANDED_MIN = inf``, the switch kept for this comparison).
+within 5 times the classical, under 1 GB).  q_div + margin runs three
+times per round: as lvlib does it (the margin by GMRES preconditioned with
+the divergence pencil's LU, ``flight._margin_gmres``), with the margin's own
+direct solve (LAPACK's banded LU beyond ``flight.BANDED_MIN`` stations: the
+code before), and that with SuperLU for every system
+(``flight.BANDED_MIN = inf``, the switch kept for this comparison); the three
+margins are printed.
 
     .venv/bin/python benchmarks/flight.py [--rounds 3] [--large]
 
@@ -80,8 +83,10 @@ def large(rounds: int) -> None:
     q = v.dynamic_pressure
     banded_min = flight.BANDED_MIN
 
-    def pencil_only(lu_min):
-        # what the target counts: q_div and the flexible margin with the terms
+    def pencil_only(shared, lu_min=banded_min):
+        # what the target counts: q_div and the flexible margin with the terms,
+        # as flight_stability does them (shared: the margin by GMRES on the
+        # divergence pencil's LU; else by its own direct solve, as before)
         def run():
             flight.BANDED_MIN = lu_min
             try:
@@ -89,17 +94,24 @@ def large(rounds: int) -> None:
                 T, d, _, _ = flight.resolve_terms(v, thrust=2e5)
                 t = flight._Terms(C=v.cna_s, s=None, d=d, T=T, lam=0.0)
                 n0 = flight._pencil(beam, t, 0.0)
-                flight._smallest_positive(n0, flight._pencil(beam, t, 1.0) - n0)
-                flight._flexible_margin(beam, t, q)
+                n1 = flight._pencil(beam, t, 1.0) - n0
+                pencil = flight._Equilibrated(n0, n1)
+                q_div = flight._smallest_positive(n0, n1, pencil).value
+                if shared:
+                    out.append(flight._flexible_margin(beam, t, q, pencil, q_div))
+                else:
+                    out.append(flight._flexible_margin(beam, t, q))
             finally:
                 flight.BANDED_MIN = banded_min
 
         return run
 
+    out = []
     cases = (
         ("classical assess", lambda: lvlib.assess(v)),
-        ("flight q_div + margin", pencil_only(banded_min)),
-        ("  the same, SuperLU only", pencil_only(math.inf)),
+        ("flight q_div + margin", pencil_only(True)),
+        ("  direct margin (banded)", pencil_only(False)),
+        ("  direct, SuperLU only", pencil_only(False, math.inf)),
         ("flight_stability (all)", lambda: lvlib.flight_stability(v, thrust=2e5)),
     )
     t = {name: [] for name, _ in cases}
@@ -112,10 +124,16 @@ def large(rounds: int) -> None:
     for name in t:
         print(f"{name:>24}: median {med[name]:.2f} s, min {min(t[name]):.2f} s")
     c = med["classical assess"]
+    m = out[:3]
+    print(
+        f"flexible margin: {m[0]!r} (GMRES), {m[1]!r} (banded), {m[2]!r} "
+        f"(SuperLU): {abs(m[0] / m[1] - 1):.1e}, {abs(m[2] / m[1] - 1):.1e} apart"
+    )
     print(
         f"p = {v.n_stations}, {rounds} rounds, ratios of medians: q_div + margin "
-        f"/ classical {med['flight q_div + margin'] / c:.1f} (SuperLU only "
-        f"{med['  the same, SuperLU only'] / c:.1f}), everything / classical "
+        f"/ classical {med['flight q_div + margin'] / c:.1f} (direct margin "
+        f"{med['  direct margin (banded)'] / c:.1f}, SuperLU only "
+        f"{med['  direct, SuperLU only'] / c:.1f}), everything / classical "
         f"{med['flight_stability (all)'] / c:.1f} (target <= 5); peak RSS "
         f"{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB "
         "(target < 1 GB)"

@@ -256,6 +256,8 @@ from .._numerics import (
     ARNOLDI_K_MAX,
     EXTENDED_REAL_TOL,
     EXTENDED_ZERO_TOL,
+    GMRES_ACCEPT,
+    GMRES_RTOL,
     TRIVIAL_MULTIPLIER_TOL,
     check_lift,
     check_q,
@@ -285,6 +287,30 @@ DENSE_MAX = 300
 #: LAPACK's banded one in station order (:class:`_BandedLU`); up to it,
 #: SuperLU's.  ``math.inf`` selects SuperLU at every size (benchmarks).
 BANDED_MIN = DENSE_MAX
+
+#: The flexible margin is solved by GMRES
+#: preconditioned with the divergence pencil's LU (:func:`_margin_gmres`)
+#: while q is at most this fraction of q_div (nearer, the system nears
+#: singularity and the direct solve is kept), in at most MARGIN_GMRES_MAXITER
+#: solves and a few refinement steps; else directly.
+MARGIN_GMRES_INDEX = 0.9
+#: ... and from this many stations: below, it is not faster than the direct
+#: solve (RAM III with thrust: 5.8 against 5.6 ms at p = 497, 10.9 against
+#: 13.4 ms at 1985, 48 against 86 ms at 19,841), and the continuous limits of
+#: the golden CLI outputs (meshes up to 545 stations) keep their arithmetic.
+MARGIN_GMRES_MIN = 1000
+MARGIN_GMRES_MAXITER = 20
+#: Its refinement: the relative tolerance of each step's correction (which
+#: must reach MARGIN_REFINE_ACCEPT: its right side is the residual, at the
+#: level of the solves' own errors), at most MARGIN_REFINE_STEPS steps, until
+#: one moves the margin by at most MARGIN_REFINE_TOL
+#: relative (of the order of the margin's own sensitivity to its data at
+#: p = 96,876: entries perturbed by one ulp move the direct solve's by 1e-11
+#: to 1e-10).
+MARGIN_REFINE_RTOL = 1e-6
+MARGIN_REFINE_ACCEPT = 1e-3
+MARGIN_REFINE_STEPS = 2
+MARGIN_REFINE_TOL = 1e-10
 
 
 @dataclass(frozen=True)
@@ -430,37 +456,21 @@ def _assemble(beam: SparseBeam, t: _Terms, q: float):
     transverse component), the axial station loads and the relative drag
     delta.
     """
-    p, m = beam.p, beam.m
+    p = beam.p
     lay = _Layout(beam, t.s is not None)
-    mu = m / beam.M
-    delta = t.d - mu * t.d.sum()
-    pl = t.T * mu + q * delta  # axial station loads p_n
+    (acc0, acc1), pl, delta = _loads(beam, t, q)
     K = beam.string(pl).tocoo()
-    cf = t.lam * beam.dx  # crossflow per unit a'
     C = t.C
-    n_load = lay.beam
     st = np.arange(p)
     ar, ac, aw = lay.angle
     rows = [st, ar, K.row]
     cols = [st, ac, lay.deflection[K.col]]
     vals = [np.ones(p), -q * C[ar] * aw, -K.data]
-    # the normal-acceleration column, acc0 + q acc1: inertia, the crossflow's
-    # lift, and the transverse component of the axial loads in the pull-up
-    # (module docstring, "Where the axial loads point"), moved to the left
-    acc0, acc1 = np.zeros(n_load), np.zeros(n_load)
-    acc0[:p] = m
-    acc1[:p] = C * cf
-    if t.model == "pull-up":  # drag along each station's relative wind
-        acc1[:p] += t.d * cf
-    elif t.model == "lar12004":  # every axial load along the tail's velocity
-        acc0[:p] -= t.lam * beam.x_cg * t.T * mu
-        acc1[:p] -= t.lam * beam.x_cg * delta
     if lay.c is not None:
         s = t.s
         rows += [p + st, p + ar]
         cols += [p + st, ac]
         vals += [np.ones(p), -q * s[ar] * aw]
-        acc1[p:] = s * cf
     br, bc, bv = beam.relations(lay.beam, 0, lay.c)
     rows.append(br)
     cols.append(bc)
@@ -476,6 +486,33 @@ def _assemble(beam: SparseBeam, t: _Terms, q: float):
         vals.append(np.ones(1))
     trip = (np.concatenate(rows), np.concatenate(cols), np.concatenate(vals))
     return trip, lay, (acc0, acc1), pl, delta
+
+
+def _loads(beam: SparseBeam, t: _Terms, q: float):
+    """The load rows' normal-acceleration column as its constant and q parts
+    (inertia m, the crossflow's lift and the axial loads' transverse
+    component, moved to the left), the axial station loads p_n and the
+    relative drag delta (:func:`_assemble`)."""
+    p, m = beam.p, beam.m
+    mu = m / beam.M
+    delta = t.d - mu * t.d.sum()
+    pl = t.T * mu + q * delta  # axial station loads p_n
+    cf = t.lam * beam.dx  # crossflow per unit a'
+    n_load = p if t.s is None else 2 * p
+    # the normal-acceleration column, acc0 + q acc1: inertia, the crossflow's
+    # lift, and the transverse component of the axial loads in the pull-up
+    # (module docstring, "Where the axial loads point"), moved to the left
+    acc0, acc1 = np.zeros(n_load), np.zeros(n_load)
+    acc0[:p] = m
+    acc1[:p] = t.C * cf
+    if t.model == "pull-up":  # drag along each station's relative wind
+        acc1[:p] += t.d * cf
+    elif t.model == "lar12004":  # every axial load along the tail's velocity
+        acc0[:p] -= t.lam * beam.x_cg * t.T * mu
+        acc1[:p] -= t.lam * beam.x_cg * delta
+    if t.s is not None:
+        acc1[p:] = t.s * cf
+    return (acc0, acc1), pl, delta
 
 
 def _matrix(trip, lay: _Layout, closure: tuple[np.ndarray, np.ndarray]):
@@ -577,8 +614,26 @@ def _scaled(A, r: np.ndarray, c: np.ndarray):
 
 def _equilibrated(A, B):
     """The pencil A + t B scaled by rows and columns (the roots do not move)."""
-    r, c = _scalings(abs(A) + abs(B))
-    return _scaled(A, r, c), _scaled(B, r, c)
+    e = _Equilibrated(A, B)
+    return e.A, e.B
+
+
+class _Equilibrated:
+    """The pencil A + t B scaled by rows and columns, diag(r) (A + t B)
+    diag(c), and the LU of its A, made when first asked for and kept: the
+    divergence pencil's serves the flexible margin beyond
+    :data:`BANDED_MIN` stations (:func:`_margin_gmres`)."""
+
+    def __init__(self, A, B) -> None:
+        self.r, self.c = _scalings(abs(A) + abs(B))
+        self.A, self.B = _scaled(A, self.r, self.c), _scaled(B, self.r, self.c)
+        self._lu = None
+
+    @property
+    def lu(self):
+        if self._lu is None:
+            self._lu = _lu(self.A)
+        return self._lu
 
 
 def _lu(A, order: _Order | None = None):
@@ -754,7 +809,9 @@ class _Root(NamedTuple):
     searched: float
 
 
-def _roots(A, B, select, limit: float = math.inf, warn: bool = True) -> _Root:
+def _roots(
+    A, B, select, limit: float = math.inf, warn: bool = True, pencil=None
+) -> _Root:
     """The real finite root t of det(A + t B) = 0 chosen by ``select``.
 
     The roots are t = 1/mu for the nonzero eigenvalues mu of -A^{-1} B (A
@@ -774,8 +831,11 @@ def _roots(A, B, select, limit: float = math.inf, warn: bool = True) -> _Root:
     AccuracyWarning (for a caller whose result does not report the bound).
     Both are backward stable for the pencil; a Newton polish of the root
     (once done here) moved none by more than 2e-14 relative, and is not done.
+    ``pencil``: A + t B already equilibrated (:class:`_Equilibrated`), whose
+    LU is then kept for the caller.
     """
-    A, B = _equilibrated(A, B)
+    pencil = _Equilibrated(A, B) if pencil is None else pencil
+    A, B = pencil.A, pencil.B
     B = B.tocsr()
     B.eliminate_zeros()
     rows = np.flatnonzero(np.diff(B.indptr))
@@ -784,7 +844,7 @@ def _roots(A, B, select, limit: float = math.inf, warn: bool = True) -> _Root:
         return _Root(None, limit)
     Br = B[rows]
     n = A.shape[0]
-    lu = _lu(A)
+    lu = pencil.lu
     if r <= DENSE_MAX:
         E = np.zeros((n, r))
         E[rows, np.arange(r)] = 1.0
@@ -853,12 +913,12 @@ def _pick(mu: np.ndarray, select, scale: float | None = None) -> int | None:
     return None if i is None else int(keep[i])
 
 
-def _smallest_positive(A, B) -> _Root:
+def _smallest_positive(A, B, pencil=None) -> _Root:
     def select(t):
         pos = np.flatnonzero(t > 0)
         return None if pos.size == 0 else pos[np.argmin(t[pos])]
 
-    return _roots(A, B, select)
+    return _roots(A, B, select, pencil=pencil)
 
 
 def _multiplied_lift(dv, args: dict):
@@ -1077,13 +1137,14 @@ def flight_stability(
         # divergence in q
         N0 = _pencil(mod, terms, 0.0)
         N1 = _pencil(mod, terms, 1.0) - N0
-        q_div = _smallest_positive(N0, N1).value
+        pencil = _Equilibrated(N0, N1)  # its LU serves the margin too
+        q_div = _smallest_positive(N0, N1, pencil).value
 
         # margins
         x_cp = float(mod.x @ C / C.sum())
         ssum = 0.0 if s is None else float(s.sum())
         rigid = (C @ (mod.x_cg - mod.x) - ssum - d @ mod.dx) / C.sum()
-        flex = None if q is None else _flexible_margin(mod, terms, q)
+        flex = None if q is None else _flexible_margin(mod, terms, q, pencil, q_div)
         index = None if q is None else (0.0 if q_div is None else q / q_div)
         sp = None
         if q is not None and rigid > 0:
@@ -1245,8 +1306,29 @@ def _axial_pencil(mod, t: _Terms, q: float, k: float) -> np.ndarray:
     return _in_thrust(t)(mod, replace(t, T=k * t.T, d=k * t.d), q)
 
 
-def _flexible_margin(beam: SparseBeam, t: _Terms, q: float) -> float:
-    """-thetaddot I / (q sum C alpha) at tail slope 1 (module docstring)."""
+def _flexible_margin(
+    beam: SparseBeam,
+    t: _Terms,
+    q: float,
+    pencil: _Equilibrated | None = None,
+    q_div: float | None = None,
+) -> float:
+    """-thetaddot I / (q sum C alpha) at tail slope 1 (module docstring).
+
+    From :data:`MARGIN_GMRES_MIN` stations, with the divergence pencil's LU
+    (``pencil``, of N0 + q N1) and q at most :data:`MARGIN_GMRES_INDEX`
+    q_div, by :func:`_margin_gmres`; else (and when that does not converge)
+    by a direct solve of the margin system.
+    """
+    if (
+        pencil is not None
+        and beam.p >= MARGIN_GMRES_MIN
+        and q > 0
+        and (q_div is None or q <= MARGIN_GMRES_INDEX * q_div)
+    ):
+        x_sm = _margin_gmres(beam, t, q, pencil)
+        if x_sm is not None:
+            return x_sm
     A0, b0, lay = _margin_system(beam, t, 0.0)
     A1, b1, _ = _margin_system(beam, t, 1.0)
     A1, b1 = A1 - A0, b1 - b0
@@ -1260,6 +1342,113 @@ def _flexible_margin(beam: SparseBeam, t: _Terms, q: float) -> float:
     v0 = _solve(A0, b0, beam, q, order)
     v1 = _solve(A0, b1 - A1 @ v0, beam, q, order)
     return float(-v1[it] * beam.I_cg / (t.C @ _alpha(lay, t, beam, v0)))
+
+
+def _margin_gmres(
+    beam: SparseBeam, t: _Terms, q: float, pencil: _Equilibrated
+) -> float | None:
+    """The flexible margin at q > 0 [m] from the margin system solved by
+    GMRES, preconditioned with the LU of the divergence pencil's N0; None
+    when it does not converge (the caller then solves directly).
+
+    The margin system at q is the pencil N(q) = N0 + q N1 with its two
+    closure columns (psi, a') replaced by (a_z: the pencil's a' column at q;
+    thetaddot: m (x - x_cg)), so that in the pencil's equilibration
+    (diag(r) . diag(c), the new closure unknowns scaled to columns of largest
+    entry 1) it is A_s + P_R^T E, with E nonzero only on the load rows R.
+    Right-preconditioned by A_s, A_s y = P_R^T u leaves the r unknowns u_R:
+
+        (I + E A_s^{-1} P_R^T) u_R = r b_R,
+
+    (the right-hand side is zero off the load rows), whose operator is, but
+    for a rank-2 term, I + q B_R A_s^{-1} P_R^T: eigenvalues 1 - q / q_i over
+    the pencil's roots q_i, clustered at 1, so that GMRES converges in a few
+    tens of solves while q stays away from q_div.  GMRES stops at GMRES_RTOL
+    or after MARGIN_GMRES_MAXITER solves; the result is accepted when the
+    recomputed residual of that system is at most GMRES_ACCEPT of r b_R, and
+    then refined on the whole system (each correction solved the same way
+    towards MARGIN_REFINE_RTOL, its recomputed residual at most
+    MARGIN_REFINE_ACCEPT) until a step moves the margin by at most
+    MARGIN_REFINE_TOL, within MARGIN_REFINE_STEPS steps.
+    """
+    A, B, r, c = pencil.A, pencil.B, pencil.r, pencil.c
+    lu = pencil.lu
+    n = A.shape[0]
+    p = beam.p
+    nl = p if t.s is None else 2 * p  # the load rows R = 0 .. nl - 1
+    (acc0, acc1), pl, _ = _loads(beam, t, q)
+    pitch = np.zeros(nl)
+    pitch[:p] = beam.m * beam.dx
+    b = np.zeros(nl)
+    b[:p] = q * t.C + pl  # K x + T e0 = p (rigid rotation), plus the lift
+    if t.s is not None:
+        b[p:] = q * t.s
+    rl = r[:nl]
+    a_z, th = rl * (acc0 + q * acc1), rl * pitch
+    cm = c.copy()
+    for j, col in ((n - 2, a_z), (n - 1, th)):
+        big = np.abs(col).max()
+        cm[j] = 1.0 / big if big > 0 else 1.0
+    # E: q B on the load rows, and the closure columns replaced
+    BR = B[:, : n - 2].tocsr()[:nl]
+    D = np.column_stack([a_z * cm[n - 2], th * cm[n - 1]])
+    D -= A[:, n - 2 :].toarray()[:nl]
+    bs = rl * b
+    if not (np.isfinite(D).all() and np.isfinite(bs).all()):
+        raise OverflowError("the powered-flight system is not finite")
+
+    def E(y):
+        return q * (BR @ y[: n - 2]) + D @ y[n - 2 :]
+
+    def apply(u):
+        w = np.zeros(n)
+        w[:nl] = np.asarray(u).reshape(-1)
+        return w[:nl] + E(lu.solve(w))
+
+    op = scipy.sparse.linalg.LinearOperator((nl, nl), matvec=apply, dtype=float)
+
+    def solve(f, rtol):
+        """M y = f (n rows) as A_s y = g, g = (u_R, f off R), and the
+        recomputed residual of the load rows relative to u_R's right side."""
+        g = f.copy()
+        g[:nl] = 0.0
+        rhs = f[:nl] - E(lu.solve(g)) if g.any() else f[:nl]
+        u, _ = scipy.sparse.linalg.gmres(
+            op, rhs, rtol=rtol, atol=0.0, restart=MARGIN_GMRES_MAXITER, maxiter=1
+        )
+        g[:nl] = u
+        y = lu.solve(g)
+        return y, np.linalg.norm(f[:nl] - u - E(y)) / np.linalg.norm(rhs)
+
+    lay = _Layout(beam, t.s is not None)
+
+    def margin(y):
+        v = cm * y
+        return -v[n - 1] * beam.I_cg / (q * (t.C @ _alpha(lay, t, beam, v)))
+
+    f = np.zeros(n)
+    f[:nl] = bs
+    with np.errstate(all="ignore"):
+        y, res = solve(f, GMRES_RTOL)
+        if not res <= GMRES_ACCEPT:  # the recomputed residual, not GMRES's
+            return None
+        # iterative refinement on the whole system: A_s's LU leaves a
+        # residual off the load rows that GMRES does not see (the margin 1e-10
+        # to 1e-9 from the direct solve's at p = 96,876 before the first step,
+        # 1e-11 to 1e-12 after it); the corrections need only a few digits.
+        # Accepted when a step moves the margin by at most MARGIN_REFINE_TOL.
+        x_sm = margin(y)
+        for _ in range(MARGIN_REFINE_STEPS):
+            r1 = f - A @ y
+            r1[:nl] -= E(y)
+            dy, res = solve(r1, MARGIN_REFINE_RTOL)
+            if not (res <= MARGIN_REFINE_ACCEPT and np.isfinite(dy).all()):
+                return None
+            y = y + dy
+            x_sm, change = margin(y), x_sm
+            if abs(x_sm - change) <= MARGIN_REFINE_TOL * abs(x_sm):
+                return float(x_sm)
+    return None
 
 
 def _solve(A, b, beam: SparseBeam, q: float, order: _Order | None = None) -> np.ndarray:
