@@ -303,10 +303,9 @@ MARGIN_GMRES_MAXITER = 20
 #: Its refinement: the relative tolerance of each step's correction (which
 #: must reach MARGIN_REFINE_ACCEPT: its right side is the residual, at the
 #: level of the solves' own errors), at most MARGIN_REFINE_STEPS steps, until
-#: one moves the margin by at most MARGIN_REFINE_TOL
-#: relative (of the order of the margin's own sensitivity to its data at
-#: p = 96,876: entries perturbed by one ulp move the direct solve's by 1e-11
-#: to 1e-10).
+#: one moves the margin by at most MARGIN_REFINE_TOL relative (the order of
+#: the margin's own sensitivity to its data at p = 96,876: entries perturbed
+#: by one ulp move the direct solve's by 1e-11 to 1e-10).
 MARGIN_REFINE_RTOL = 1e-6
 MARGIN_REFINE_ACCEPT = 1e-3
 MARGIN_REFINE_STEPS = 2
@@ -621,8 +620,8 @@ def _equilibrated(A, B):
 class _Equilibrated:
     """The pencil A + t B scaled by rows and columns, diag(r) (A + t B)
     diag(c), and the LU of its A, made when first asked for and kept: the
-    divergence pencil's serves the flexible margin beyond
-    :data:`BANDED_MIN` stations (:func:`_margin_gmres`)."""
+    divergence pencil's serves the flexible margin from
+    :data:`MARGIN_GMRES_MIN` stations (:func:`_margin_gmres`)."""
 
     def __init__(self, A, B) -> None:
         self.r, self.c = _scalings(abs(A) + abs(B))
@@ -1363,13 +1362,14 @@ def _margin_gmres(
     (the right-hand side is zero off the load rows), whose operator is, but
     for a rank-2 term, I + q B_R A_s^{-1} P_R^T: eigenvalues 1 - q / q_i over
     the pencil's roots q_i, clustered at 1, so that GMRES converges in a few
-    tens of solves while q stays away from q_div.  GMRES stops at GMRES_RTOL
-    or after MARGIN_GMRES_MAXITER solves; the result is accepted when the
-    recomputed residual of that system is at most GMRES_ACCEPT of r b_R, and
-    then refined on the whole system (each correction solved the same way
-    towards MARGIN_REFINE_RTOL, its recomputed residual at most
-    MARGIN_REFINE_ACCEPT) until a step moves the margin by at most
-    MARGIN_REFINE_TOL, within MARGIN_REFINE_STEPS steps.
+    solves while q stays away from q_div (7 to 9 on RAM III: with thrust at
+    p = 96,876; with thrust, drag, crossflow and couple at p = 1985).  GMRES
+    stops at GMRES_RTOL or after MARGIN_GMRES_MAXITER solves; the result is
+    accepted when the recomputed residual of that system is at most
+    GMRES_ACCEPT of r b_R, and then refined on the whole system (each
+    correction solved the same way towards MARGIN_REFINE_RTOL, its recomputed
+    residual at most MARGIN_REFINE_ACCEPT) until a step moves the margin by at
+    most MARGIN_REFINE_TOL, within MARGIN_REFINE_STEPS steps.
     """
     A, B, r, c = pencil.A, pencil.B, pencil.r, pencil.c
     lu = pencil.lu
@@ -1433,20 +1433,23 @@ def _margin_gmres(
         if not res <= GMRES_ACCEPT:  # the recomputed residual, not GMRES's
             return None
         # iterative refinement on the whole system: A_s's LU leaves a
-        # residual off the load rows that GMRES does not see (the margin 1e-10
-        # to 1e-9 from the direct solve's at p = 96,876 before the first step,
-        # 1e-11 to 1e-12 after it); the corrections need only a few digits.
-        # Accepted when a step moves the margin by at most MARGIN_REFINE_TOL.
+        # residual off the load rows that GMRES does not see (the margin 4e-11
+        # to 8e-10 from the direct solve's at p = 96,876 before the first
+        # step, 1e-12 to 2e-11 after it; with the couple at p = 1985, 8e-7
+        # before); the corrections need only a few digits.  Accepted when a
+        # step moves the margin by at most MARGIN_REFINE_TOL.
         x_sm = margin(y)
         for _ in range(MARGIN_REFINE_STEPS):
             r1 = f - A @ y
             r1[:nl] -= E(y)
+            if not r1.any():
+                return float(x_sm)
             dy, res = solve(r1, MARGIN_REFINE_RTOL)
             if not (res <= MARGIN_REFINE_ACCEPT and np.isfinite(dy).all()):
                 return None
             y = y + dy
-            x_sm, change = margin(y), x_sm
-            if abs(x_sm - change) <= MARGIN_REFINE_TOL * abs(x_sm):
+            x_sm, before = margin(y), x_sm
+            if abs(x_sm - before) <= MARGIN_REFINE_TOL * abs(x_sm):
                 return float(x_sm)
     return None
 
