@@ -84,6 +84,17 @@ def test_gmres_margin_agrees_at_20000_stations(monkeypatch):
     assert new == pytest.approx(direct, rel=1e-10)
 
 
+def test_gmres_margin_agrees_with_shear_deformation(monkeypatch):
+    """The same with kappa G A = 50 m^-2 x EI on every stiffness row (the
+    centreline slope then takes the shear strain: other angle-of-attack
+    columns in the load rows)."""
+    v = _vehicle(64, couple=True)
+    v = replace(v, kga=50.0 * v.ei)
+    new, used, direct = _margins(v, 0.5, monkeypatch, body_moment=True, **TERMS)
+    assert used == [True]
+    assert new == pytest.approx(direct, rel=1e-10)
+
+
 def test_near_q_div_the_direct_solve_answers(monkeypatch):
     """At q/q_div = 0.999 (above MARGIN_GMRES_INDEX) GMRES is not tried: the
     margin is the direct solve's, to the bit, and small and positive (it
