@@ -15,7 +15,7 @@ flight has 1,001 points.  Timed, side by side in this process:
   the unit the ratio is given in (what one time of the grid costs at least),
   and the same on the mesh of ``DistributedVehicle.lumped`` (every breakpoint
   of the tables a station: about 750 here), which ``along_flight`` avoids
-  (:func:`lvlib.trajectory.lumped_uniform`).
+  (:func:`lvlib.model.lumped_uniform`).
 
 The issue's target: reading plus evaluating on 100 times under 10 s on the
 2-core machine.  BLAS threads matter a great deal for the small dense
@@ -47,10 +47,11 @@ sys.path.insert(0, str(ROOT / "tests"))
 import ork_writer as w  # noqa: E402
 
 from lvlib.io.ork import read_ork, to_distributed  # noqa: E402
+from lvlib.model import lumped_uniform  # noqa: E402
 from lvlib.rocket_report import build_report  # noqa: E402
 from lvlib.stability.evaluate import evaluate  # noqa: E402
 from lvlib.structure import modes_under_thrust  # noqa: E402
-from lvlib.trajectory import along_flight, lumped_uniform  # noqa: E402
+from lvlib.trajectory import along_flight  # noqa: E402
 
 R, TW = 0.0545, 0.0015
 

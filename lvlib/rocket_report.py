@@ -45,10 +45,10 @@ import numpy as np
 from . import plotting
 from .io import load_vehicle
 from .io.ork import OrkRocket, read_ork, to_distributed
-from .model import DistributedVehicle, Vehicle
+from .model import DistributedVehicle, Vehicle, lumped_uniform
 from .stability.evaluate import evaluate
 from .structure import free_free_modes
-from .trajectory import N_STATIONS, N_TIMES, AlongFlight, along_flight, lumped_uniform
+from .trajectory import N_STATIONS, N_TIMES, AlongFlight, along_flight
 
 __all__ = [
     "FLIGHT_KEYS",

@@ -21,7 +21,7 @@ that moment and asks lvlib's solvers about it:
 
 Accuracy.  The distributed vehicle is solved on one lumped mesh of
 ``n_stations`` equally spaced stations (default :data:`N_STATIONS`;
-:func:`lumped_uniform`), not in the continuous limit, to bound the cost of a
+:func:`lvlib.model.lumped_uniform`), not in the continuous limit, to bound the cost of a
 hundred evaluations.  The mesh ignores the tables' breakpoints on purpose: a
 design of a few hundred components has as many breakpoints (every ring and
 bulkhead is a narrow block), and :meth:`DistributedVehicle.lumped
@@ -62,7 +62,7 @@ from numpy.typing import ArrayLike
 from .errors import VehicleDataError
 from .flutter import GAMMA_AIR, FinPlanform, flutter_margin
 from .io.ork import FlightHistory, OrkRocket, to_distributed
-from .model import DistributedVehicle, Vehicle
+from .model import lumped_uniform
 from .stability.evaluate import evaluate
 from .structure import modes_under_thrust
 
@@ -73,7 +73,6 @@ __all__ = [
     "AlongFlight",
     "along_flight",
     "fin_planforms",
-    "lumped_uniform",
 ]
 
 #: Default stations of the lumped mesh at each time.
@@ -216,152 +215,6 @@ def fin_planforms(rocket: OrkRocket) -> list[FinPlanform]:
             )
         )
     return out
-
-
-def lumped_uniform(dv: DistributedVehicle, n: int = N_STATIONS) -> Vehicle:
-    """A lumped vehicle of ``n`` equally spaced stations, whatever the tables.
-
-    Each station's mass and C_N_alpha S are the exact integrals of the
-    piecewise-linear mass per length and lift per length times the station's
-    hat function (so the sums and first moments, hence the mass, the CG,
-    the total lift and its CP, are exact); EI is the distributed vehicle's own
-    table (every row kept, steps as repeated x, linear between rows); the
-    joints stay where they are (between stations; a station that would fall
-    within 1e-9 L of a joint is moved aft of it by that much, so that it
-    belongs to the aft side, as :class:`~lvlib.model.Vehicle` defines); the
-    diameter is interpolated at the stations and the flight fields are
-    carried over; kappa G A rides on EI's rows and each station's pitch
-    inertia is the hat integral of rho_I, as the mass (issue 18).  Unlike
-    :meth:`DistributedVehicle.lumped
-    <lvlib.model.DistributedVehicle.lumped>` the stations are not the
-    tables' breakpoints; the lumped method then converges more slowly where
-    a property jumps inside an element (see :attr:`AlongFlight.mesh_check`).
-
-    Parameters
-    ----------
-    dv : DistributedVehicle
-        The vehicle (tail coordinates, as lvlib measures).
-    n : int
-        Stations (>= 4).
-
-    Returns
-    -------
-    Vehicle
-        The lumped vehicle.
-
-    Raises
-    ------
-    VehicleDataError
-        If a station gets no mass (a gap of more than two elements with no
-        mass per length).
-    """
-    if n < 4:
-        raise ValueError(f"n must be >= 4 stations (got {n})")
-    if dv.body_moment or dv.dcd_s_dx is not None:
-        raise ValueError(
-            "lumped_uniform carries no body couple and no drag distribution; "
-            "use DistributedVehicle.lumped for such a vehicle"
-        )
-    x = dv.x
-    L = float(x[-1] - x[0])
-    # the steps of EI and of the lift (few: tube ends, couplers, fins) are
-    # stations when they are fewer than a third of n; mass steps never are
-    steps = np.flatnonzero(
-        (np.diff(x) == 0)
-        & (
-            (np.diff(dv.ei) != 0)
-            | (np.diff(dv.dcna_s_dx) != 0 if dv.dcna_s_dx is not None else False)
-        )
-    )
-    fixed = np.unique(np.concatenate([x[[0, -1]], x[steps]]))
-    if fixed.size - 2 > n // 3:
-        fixed = x[[0, -1]]
-    # equally spaced free nodes, none within 1e-6 L of a fixed one, as many
-    # as make n stations in all
-    # (free nodes too close to a fixed one are dropped, so the count is
-    # adjusted both ways; the closest count not below n is kept)
-    free, best = n - fixed.size, None
-    for _ in range(16):
-        cand = np.linspace(x[0], x[-1], max(free, 0) + 2)[1:-1]
-        gap = np.min(np.abs(cand[:, None] - fixed[None, :]), axis=1)
-        nodes = np.union1d(fixed, cand[gap > 1e-6 * L])
-        if nodes.size >= n and (best is None or nodes.size < best.size):
-            best = nodes
-        if nodes.size == n:
-            break
-        free += n - nodes.size
-    nodes = nodes if best is None else best
-    extra = nodes.size - n
-    if extra > 0:  # drop the free nodes nearest a fixed one (any nodes are exact)
-        is_free = ~np.isin(nodes, fixed)
-        gap = np.min(np.abs(nodes[:, None] - fixed[None, :]), axis=1)
-        gap[~is_free] = np.inf
-        nodes = np.delete(nodes, np.argsort(gap)[:extra])
-    n = nodes.size
-    for c in dv.joint_x:
-        near = np.abs(nodes - c) < 1e-9 * L
-        nodes[near] = c - 1e-9 * L
-    nodes[0], nodes[-1] = x[0], x[-1]
-    g = np.union1d(nodes, x)
-    a, b = g[:-1], g[1:]
-    keep = b > a
-    a, b = a[keep], b[keep]
-    mid = 0.5 * (a + b)
-    seg = np.clip(np.searchsorted(x, mid, side="right") - 1, 0, x.size - 2)
-    x0, x1 = x[seg], x[seg + 1]
-    el = np.clip(np.searchsorted(nodes, mid, side="right") - 1, 0, n - 2)
-    na, nb = nodes[el], nodes[el + 1]
-    pa, pb = (a - na) / (nb - na), (b - na) / (nb - na)  # hat of node el + 1
-    h = b - a
-
-    def ends(v):
-        t = (v[seg + 1] - v[seg]) / (x1 - x0)
-        return v[seg] + t * (a - x0), v[seg] + t * (b - x0)
-
-    def hat(v):
-        fa, fb = ends(v)
-        up = h * (2 * fa * pa + fa * pb + fb * pa + 2 * fb * pb) / 6
-        whole = 0.5 * h * (fa + fb)
-        out = np.zeros(n)
-        np.add.at(out, el + 1, up)
-        np.add.at(out, el, whole - up)
-        return out
-
-    mass = hat(dv.mass_per_length)
-    bad = np.flatnonzero(mass <= 0)
-    if bad.size:
-        raise VehicleDataError(
-            f"{dv.name}: no mass near x = {nodes[bad[0]]:g} m on a mesh of {n} "
-            "stations (use more stations)"
-        )
-    cna_s = None if dv.dcna_s_dx is None else hat(dv.k1 * dv.dcna_s_dx)
-    pitch = None if dv.rotary_inertia is None else hat(dv.rotary_inertia)
-    dia = None
-    if dv.diameter is not None:
-        dia = np.interp(nodes, x, dv.diameter)
-    return Vehicle(
-        name=dv.name,
-        x=nodes,
-        mass=mass,
-        ei_x=x,
-        ei=dv.k2 * dv.ei,
-        interpolation="linear",
-        joint_x=dv.joint_x,
-        joint_kappa=dv.joint_kappa,
-        cna_s=cna_s,
-        joint_labels=dv.joint_labels,
-        description=dv.description,
-        source=dict(dv.source),
-        dynamic_pressure=dv.dynamic_pressure,
-        mach=dv.mach,
-        max_diameter=dv.max_diameter,
-        diameter=dia,
-        thrust=dv.thrust,
-        speed=dv.speed,
-        crossflow=dv.crossflow,
-        kga=dv.kga,
-        pitch_inertia=pitch,
-    )
 
 
 def _default_times(fl: FlightHistory, n: int) -> np.ndarray:

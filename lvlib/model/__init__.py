@@ -14,7 +14,13 @@ from .discretize import (
     scale_stiffness,
     stiffness_segments,
 )
-from .distributed import DistributedVehicle, point_joints, scale_lift, spread_joint
+from .distributed import (
+    DistributedVehicle,
+    lumped_uniform,
+    point_joints,
+    scale_lift,
+    spread_joint,
+)
 from .limit import RefinedValue, refine
 from .vehicle import INTERPOLATIONS, SOURCE_KINDS, Vehicle, VehicleBase, beam_variant
 
@@ -27,6 +33,7 @@ __all__ = [
     "Vehicle",
     "VehicleBase",
     "beam_variant",
+    "lumped_uniform",
     "nondimensional",
     "ordered",
     "point_joints",

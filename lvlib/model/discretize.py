@@ -8,7 +8,8 @@
 * :func:`nondimensional` is the vehicle in units of its length, total mass
   and a reference stiffness (the one change of units the solvers use).
 
-(A distributed vehicle is discretised by :meth:`DistributedVehicle.lumped`.)
+(A distributed vehicle is discretised by :meth:`DistributedVehicle.lumped`,
+or on equally spaced stations by :func:`lvlib.model.lumped_uniform`.)
 """
 
 from __future__ import annotations

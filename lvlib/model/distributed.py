@@ -78,7 +78,13 @@ from ..errors import VehicleDataError
 from .messages import as_typed, typed_position
 from .vehicle import Vehicle, VehicleBase, validate_joints
 
-__all__ = ["DistributedVehicle", "point_joints", "scale_lift", "spread_joint"]
+__all__ = [
+    "DistributedVehicle",
+    "lumped_uniform",
+    "point_joints",
+    "scale_lift",
+    "spread_joint",
+]
 
 #: Half-gap between the two stations of a node at a joint, over the length.
 _JOINT_GAP = 1e-10
@@ -381,7 +387,6 @@ class DistributedVehicle(VehicleBase):
         # table segment holding each element (found at its midpoint)
         xs = self.x
         seg = np.clip(np.searchsorted(xs, 0.5 * (a + e), side="right") - 1, 0, None)
-        x0, x1 = xs[seg], xs[seg + 1]
         # A node at a joint is split into two stations _JOINT_GAP * L either
         # side of it, carrying the aft and the forward half of its hat: the
         # slope jumps at the joint, and one station there would see only the
@@ -397,13 +402,15 @@ class DistributedVehicle(VehicleBase):
         x[fwd] = nodes + gap * inner
 
         def ends(v):
-            t = (v[seg + 1] - v[seg]) / (x1 - x0)
-            return v[seg] + t * (a - x0), v[seg] + t * (e - x0)
+            return _ends(v, xs, seg, a, e)
+
+        pa, pb = np.zeros(a.size), np.ones(a.size)  # each piece is an element
 
         def hat(va, vb):
+            down, up = _hat_parts(va, vb, h, pa, pb)
             out = np.zeros(p)
-            np.add.at(out, fwd[:-1], h * (2 * va + vb) / 6)
-            np.add.at(out, aft[1:], h * (va + 2 * vb) / 6)
+            np.add.at(out, fwd[:-1], down)
+            np.add.at(out, aft[1:], up)
             return out
 
         mass = hat(*ends(self.mass_per_length))
@@ -463,6 +470,164 @@ class DistributedVehicle(VehicleBase):
             crossflow=self.crossflow,
             body_moment=self.body_moment,
         )
+
+
+def _ends(v, xs, seg, a, b):
+    """The values at a and b of v, linear on the table segments ``seg`` of
+    the rows ``xs`` (a and b within them)."""
+    x0, x1 = xs[seg], xs[seg + 1]
+    t = (v[seg + 1] - v[seg]) / (x1 - x0)
+    return v[seg] + t * (a - x0), v[seg] + t * (b - x0)
+
+
+def _hat_parts(fa, fb, h, pa, pb):
+    """The integrals over pieces of length h of f (1 - phi) and f phi, with f
+    linear from fa to fb and a hat phi linear from pa to pb (exact: Simpson
+    on the quadratic).  The one lumping of a distribution onto stations: an
+    element of :meth:`DistributedVehicle.lumped` is one piece with pa = 0,
+    pb = 1 (the products by 0 and 1 are exact); :func:`lumped_uniform`'s
+    pieces lie between its nodes and the table rows."""
+    A, B = 2 * fa + fb, fa + 2 * fb
+    return h * ((1 - pa) * A + (1 - pb) * B) / 6, h * (pa * A + pb * B) / 6
+
+
+def lumped_uniform(dv: DistributedVehicle, n: int = 120) -> Vehicle:
+    """A lumped vehicle of ``n`` equally spaced stations, whatever the tables.
+
+    Each station's mass and C_N_alpha S are the exact integrals of the
+    piecewise-linear mass per length and lift per length times the station's
+    hat function (so the sums and first moments, hence the mass, the CG,
+    the total lift and its CP, are exact); EI is the distributed vehicle's own
+    table (every row kept, steps as repeated x, linear between rows); the
+    joints stay where they are (between stations; a station that would fall
+    within 1e-9 L of a joint is moved aft of it by that much, so that it
+    belongs to the aft side, as :class:`~lvlib.model.Vehicle` defines); the
+    diameter is interpolated at the stations and the flight fields are
+    carried over; kappa G A rides on EI's rows and each station's pitch
+    inertia is the hat integral of rho_I, as the mass (issue 18).  Unlike
+    :meth:`DistributedVehicle.lumped` the stations are not the
+    tables' breakpoints; the lumped method then converges more slowly where
+    a property jumps inside an element (see
+    :attr:`lvlib.trajectory.AlongFlight.mesh_check`).
+
+    Parameters
+    ----------
+    dv : DistributedVehicle
+        The vehicle (tail coordinates, as lvlib measures).
+    n : int
+        Stations (>= 4).
+
+    Returns
+    -------
+    Vehicle
+        The lumped vehicle.
+
+    Raises
+    ------
+    VehicleDataError
+        If a station gets no mass (a gap of more than two elements with no
+        mass per length).
+    """
+    if n < 4:
+        raise ValueError(f"n must be >= 4 stations (got {n})")
+    if dv.body_moment or dv.dcd_s_dx is not None:
+        raise ValueError(
+            "lumped_uniform carries no body couple and no drag distribution; "
+            "use DistributedVehicle.lumped for such a vehicle"
+        )
+    x = dv.x
+    L = float(x[-1] - x[0])
+    # the steps of EI and of the lift (few: tube ends, couplers, fins) are
+    # stations when they are fewer than a third of n; mass steps never are
+    steps = np.flatnonzero(
+        (np.diff(x) == 0)
+        & (
+            (np.diff(dv.ei) != 0)
+            | (np.diff(dv.dcna_s_dx) != 0 if dv.dcna_s_dx is not None else False)
+        )
+    )
+    fixed = np.unique(np.concatenate([x[[0, -1]], x[steps]]))
+    if fixed.size - 2 > n // 3:
+        fixed = x[[0, -1]]
+    # equally spaced free nodes, none within 1e-6 L of a fixed one, as many
+    # as make n stations in all
+    # (free nodes too close to a fixed one are dropped, so the count is
+    # adjusted both ways; the closest count not below n is kept)
+    free, best = n - fixed.size, None
+    for _ in range(16):
+        cand = np.linspace(x[0], x[-1], max(free, 0) + 2)[1:-1]
+        gap = np.min(np.abs(cand[:, None] - fixed[None, :]), axis=1)
+        nodes = np.union1d(fixed, cand[gap > 1e-6 * L])
+        if nodes.size >= n and (best is None or nodes.size < best.size):
+            best = nodes
+        if nodes.size == n:
+            break
+        free += n - nodes.size
+    nodes = nodes if best is None else best
+    extra = nodes.size - n
+    if extra > 0:  # drop the free nodes nearest a fixed one (any nodes are exact)
+        is_free = ~np.isin(nodes, fixed)
+        gap = np.min(np.abs(nodes[:, None] - fixed[None, :]), axis=1)
+        gap[~is_free] = np.inf
+        nodes = np.delete(nodes, np.argsort(gap)[:extra])
+    n = nodes.size
+    for c in dv.joint_x:
+        near = np.abs(nodes - c) < 1e-9 * L
+        nodes[near] = c - 1e-9 * L
+    nodes[0], nodes[-1] = x[0], x[-1]
+    g = np.union1d(nodes, x)
+    a, b = g[:-1], g[1:]
+    keep = b > a
+    a, b = a[keep], b[keep]
+    mid = 0.5 * (a + b)
+    seg = np.clip(np.searchsorted(x, mid, side="right") - 1, 0, x.size - 2)
+    el = np.clip(np.searchsorted(nodes, mid, side="right") - 1, 0, n - 2)
+    na, nb = nodes[el], nodes[el + 1]
+    pa, pb = (a - na) / (nb - na), (b - na) / (nb - na)  # hat of node el + 1
+    h = b - a
+
+    def hat(v):
+        down, up = _hat_parts(*_ends(v, x, seg, a, b), h, pa, pb)
+        out = np.zeros(n)
+        np.add.at(out, el + 1, up)
+        np.add.at(out, el, down)
+        return out
+
+    mass = hat(dv.mass_per_length)
+    bad = np.flatnonzero(mass <= 0)
+    if bad.size:
+        raise VehicleDataError(
+            f"{dv.name}: no mass near x = {nodes[bad[0]]:g} m on a mesh of {n} "
+            "stations (use more stations)"
+        )
+    cna_s = None if dv.dcna_s_dx is None else hat(dv.k1 * dv.dcna_s_dx)
+    pitch = None if dv.rotary_inertia is None else hat(dv.rotary_inertia)
+    dia = None
+    if dv.diameter is not None:
+        dia = np.interp(nodes, x, dv.diameter)
+    return Vehicle(
+        name=dv.name,
+        x=nodes,
+        mass=mass,
+        ei_x=x,
+        ei=dv.k2 * dv.ei,
+        interpolation="linear",
+        joint_x=dv.joint_x,
+        joint_kappa=dv.joint_kappa,
+        cna_s=cna_s,
+        joint_labels=dv.joint_labels,
+        description=dv.description,
+        source=dict(dv.source),
+        dynamic_pressure=dv.dynamic_pressure,
+        mach=dv.mach,
+        max_diameter=dv.max_diameter,
+        diameter=dia,
+        thrust=dv.thrust,
+        speed=dv.speed,
+        crossflow=dv.crossflow,
+        kga=dv.kga,
+        pitch_inertia=pitch,
+    )
 
 
 def _validate(v: DistributedVehicle) -> None:

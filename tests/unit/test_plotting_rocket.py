@@ -19,7 +19,8 @@ import pytest  # noqa: E402
 import lvlib  # noqa: E402
 from lvlib import plotting  # noqa: E402
 from lvlib.io.ork import read_ork, to_distributed  # noqa: E402
-from lvlib.trajectory import along_flight, lumped_uniform  # noqa: E402
+from lvlib.model import lumped_uniform  # noqa: E402
+from lvlib.trajectory import along_flight  # noqa: E402
 
 BOOK = Path(__file__).resolve().parents[2] / "book"
 sys.path.insert(0, str(Path(__file__).resolve().parent))

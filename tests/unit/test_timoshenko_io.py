@@ -351,7 +351,7 @@ def test_scale_lift_and_without_joints_keep_the_columns():
 
 
 def test_lumped_uniform_carries_the_columns():
-    from lvlib.trajectory import lumped_uniform
+    from lvlib.model import lumped_uniform
 
     dv = dist_vehicle(joint_x=[], joint_kappa=[])
     v = lumped_uniform(dv, 33)

@@ -51,7 +51,8 @@ import lvlib
 from lvlib import VehicleDataError
 from lvlib.flutter import GAMMA_AIR
 from lvlib.io.ork import read_ork, to_distributed
-from lvlib.trajectory import along_flight, fin_planforms, lumped_uniform
+from lvlib.model import lumped_uniform
+from lvlib.trajectory import along_flight, fin_planforms
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import ork_writer as w  # noqa: E402
@@ -322,6 +323,31 @@ def test_uniform_mesh_is_exact_in_sums_and_converges(run):
     ]
     assert err[2] < err[1] < err[0] and err[1] < 2e-3
     assert err[0] / err[1] > 3 and err[1] / err[2] > 3
+
+
+def test_uniform_nodes_on_the_rows_are_the_breakpoint_lumping():
+    """One lumping of a distribution onto stations: when lumped_uniform's
+    equally spaced nodes fall on the table rows (a vehicle tabulated every
+    L / 10, no joints), its pieces are DistributedVehicle.lumped's elements,
+    and the two give the same masses, lift and pitch inertias to round-off
+    (each the exact hat integral of the linear mass per length, Simpson on
+    the quadratic)."""
+    from lvlib.model import DistributedVehicle
+
+    x = np.linspace(0.0, 2.0, 11)
+    dv = DistributedVehicle(
+        name="rows",
+        x=x,
+        mass_per_length=3.0 + np.sin(x),
+        ei=1e5 * (1.0 + x),
+        dcna_s_dx=0.1 * np.cos(x) ** 2,
+        rotary_inertia=0.01 + 0.001 * x,
+    )
+    u = lumped_uniform(dv, 11)
+    b = dv.lumped(counts=np.ones(10, dtype=int))
+    assert np.array_equal(u.x, b.x)
+    for f in ("mass", "cna_s", "pitch_inertia"):
+        assert getattr(u, f) == pytest.approx(getattr(b, f), rel=1e-14, abs=0), f
 
 
 def test_solver_warnings_reach_the_caller_once(tmp_path):
