@@ -443,32 +443,15 @@ class DistributedVehicle(VehicleBase):
                 cma_s = np.zeros(p)
                 np.add.at(cma_s, fwd[:-1], left)
                 np.add.at(cma_s, aft[1:], right)
-        return Vehicle(
-            name=self.name,
-            x=x,
-            mass=mass,
-            ei_x=self.x,
-            ei=self.k2 * self.ei,
-            interpolation="linear",
-            joint_x=self.joint_x,
-            joint_kappa=self.joint_kappa,
+        return _lumped_vehicle(
+            self,
+            x,
+            mass,
             cna_s=cna_s,
-            kga=self.kga,
             pitch_inertia=pitch_inertia,
-            joint_labels=self.joint_labels,
-            description=self.description,
-            source=dict(self.source),
-            dynamic_pressure=self.dynamic_pressure,
-            mach=self.mach,
-            max_diameter=self.max_diameter,
             cd_s=cd_s,
             cma_s=cma_s,
             diameter=diameter,
-            thrust=self.thrust,
-            speed=self.speed,
-            base_cd_s=self.base_cd_s,
-            crossflow=self.crossflow,
-            body_moment=self.body_moment,
         )
 
 
@@ -605,28 +588,38 @@ def lumped_uniform(dv: DistributedVehicle, n: int = 120) -> Vehicle:
     dia = None
     if dv.diameter is not None:
         dia = np.interp(nodes, x, dv.diameter)
+    return _lumped_vehicle(
+        dv, nodes, mass, cna_s=cna_s, pitch_inertia=pitch, diameter=dia
+    )
+
+
+def _lumped_vehicle(dv: DistributedVehicle, x, mass, **stations) -> Vehicle:
+    """The lumped Vehicle at stations x with the given station fields, and
+    every field of ``dv`` that lumping carries over unchanged: EI (times K2)
+    and kappa G A as a linear table on the rows, the joints, the flight
+    data."""
     return Vehicle(
         name=dv.name,
-        x=nodes,
+        x=x,
         mass=mass,
-        ei_x=x,
+        ei_x=dv.x,
         ei=dv.k2 * dv.ei,
         interpolation="linear",
         joint_x=dv.joint_x,
         joint_kappa=dv.joint_kappa,
-        cna_s=cna_s,
+        kga=dv.kga,
         joint_labels=dv.joint_labels,
         description=dv.description,
         source=dict(dv.source),
         dynamic_pressure=dv.dynamic_pressure,
         mach=dv.mach,
         max_diameter=dv.max_diameter,
-        diameter=dia,
         thrust=dv.thrust,
         speed=dv.speed,
+        base_cd_s=dv.base_cd_s,
         crossflow=dv.crossflow,
-        kga=dv.kga,
-        pitch_inertia=pitch,
+        body_moment=dv.body_moment,
+        **stations,
     )
 
 

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import math
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -348,6 +349,9 @@ def test_uniform_nodes_on_the_rows_are_the_breakpoint_lumping():
     assert np.array_equal(u.x, b.x)
     for f in ("mass", "cna_s", "pitch_inertia"):
         assert getattr(u, f) == pytest.approx(getattr(b, f), rel=1e-14, abs=0), f
+    # the flight data are carried over alike (the base drag was dropped once)
+    w = lumped_uniform(replace(dv, base_cd_s=0.02, thrust=50.0), 11)
+    assert w.base_cd_s == 0.02 and w.thrust == 50.0
 
 
 def test_solver_warnings_reach_the_caller_once(tmp_path):
