@@ -73,12 +73,15 @@ measured from.  At :math:`q = q_{div}` the trim solution, which has
 
 from __future__ import annotations
 
+import math
+import re
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
 
-from ..errors import VehicleDataError
+from ..errors import AccuracyWarning, VehicleDataError
 from ..model import Vehicle
 from ..structure.fe_model import (
     assemble,
@@ -223,7 +226,7 @@ def fem_influence_coefficients(vehicle: Vehicle) -> tuple[np.ndarray, np.ndarray
     rhs = np.zeros((S.shape[0], p - 1))
     rhs[w[1:], np.arange(p - 1)] = 1.0
     r, c = equilibrate(S)
-    U = c[:, None] * scipy.linalg.solve(r[:, None] * S * c[None, :], r[:, None] * rhs)
+    U = c[:, None] * _solve(r[:, None] * S * c[None, :], r[:, None] * rhs)
     sigma = np.zeros((p, p))
     rho = np.zeros((p, p))
     sigma[1:, 1:] = U[w[1:]]
@@ -286,9 +289,35 @@ def fem_divergence(vehicle: Vehicle, cna_s0: float | None = None) -> float | Non
     # A z = q B z  =>  z = q A^-1 B[:, cols] z[cols]: mu = 1/q are the
     # eigenvalues of E = (A^-1 B[:, cols])[cols]; the infinite q drop out.
     r, c = equilibrate(A)
-    X = c[:, None] * scipy.linalg.solve(r[:, None] * A * c[None, :], r[:, None] * Bc)
+    X = c[:, None] * _solve(r[:, None] * A * c[None, :], r[:, None] * Bc)
     mu = scipy.linalg.eigvals(X[cols])
     return _largest_real(mu)
+
+
+def _solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """A x = b for the equilibrated finite-element systems; LAPACK's warning of
+    an ill-conditioned A becomes an AccuracyWarning that says what it means
+    for the cross-check (its answer may have lost every digit the reciprocal
+    condition number does not leave)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", scipy.linalg.LinAlgWarning)
+        x = scipy.linalg.solve(A, b)
+    for w in caught:
+        if issubclass(w.category, scipy.linalg.LinAlgWarning):
+            number = r"rcond\s*=\s*(\d[\d.]*(?:[eE][+-]?\d+)?)"
+            found = re.search(number, str(w.message))
+            rcond = float(found.group(1)) if found else math.nan
+            warnings.warn(
+                "the finite-element cross-check's system is ill-conditioned "
+                f"(reciprocal condition number {rcond:.1e}): its answer is not "
+                f"guaranteed beyond eps / rcond = {np.finfo(float).eps / rcond:.0e} "
+                "relative",
+                AccuracyWarning,
+                stacklevel=3,
+            )
+        else:  # pragma: no cover (nothing else is expected)
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    return x
 
 
 def _largest_real(mu: np.ndarray) -> float | None:
@@ -321,7 +350,7 @@ def _divergence_shear(S, w, th, G, m, xr, C) -> float | None:
     D[nf + 1] = -C * xr
     Lmap = _slope_map(S, w, th, G, 2)
     r, c = equilibrate(A)
-    X = c[:, None] * scipy.linalg.solve(r[:, None] * A * c[None, :], r[:, None] * D)
+    X = c[:, None] * _solve(r[:, None] * A * c[None, :], r[:, None] * D)
     return _largest_real(scipy.linalg.eigvals(Lmap @ X))
 
 
@@ -384,7 +413,7 @@ def fem_static_margin(
         A[nf + 1] += q * ((C * xr) @ Lmap)
     rhs[nf + 1] = q * (C @ xr)
     r, c = equilibrate(A)
-    z = c * scipy.linalg.solve(r[:, None] * A * c[None, :], r * rhs)
+    z = c * _solve(r[:, None] * A * c[None, :], r * rhs)
     theta = np.zeros_like(x)
     if G is None:
         theta[1:] = z[th[s]]
