@@ -402,7 +402,11 @@ def stability_text(
             f"{_mark(sm.meets_diameter_criterion)})"
         )
     if flexible is not None:
-        lines.append(f"  flexible static margin at q          {flexible:.4f} m")
+        past = div.q_div is not None and q is not None and q >= div.q_div
+        lines.append(
+            f"  flexible static margin at q          {flexible:.4f} m"
+            + ("   (q >= q_div: past divergence, no stable trim)" if past else "")
+        )
     accuracy = _accuracy_line(rep)
     if accuracy is not None:
         lines.append(accuracy)

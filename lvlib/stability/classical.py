@@ -729,7 +729,10 @@ def static_margin(
         The vehicle; needs C_N_alpha S per station (or per unit length).
     q : float, optional
         Dynamic pressure of the flexible margin [Pa] (default 0: the flexible
-        margin equals the rigid one).
+        margin equals the rigid one).  The margin vanishes at q = q_div; above
+        it the number is the continuation of the trimmed solution, which is
+        no longer a stable trim (it changes sign through a pole and can
+        exceed the rigid margin): judge a vehicle by q / q_div first.
     cna_s0 : float, optional
         Tail-panel coefficient C_0 [m^2/rad] replacing ``vehicle.cna_s[0]``
         (lumped vehicles only).

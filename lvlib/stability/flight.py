@@ -260,7 +260,7 @@ from .._numerics import (
     check_q,
 )
 from ..accuracy import FLIGHT_CONTINUOUS_RTOL
-from ..errors import VehicleDataError
+from ..errors import AccuracyWarning, VehicleDataError
 from ..model import Vehicle, scale_lift
 from ..model.limit import continuous
 from ..model.vehicle import check_flight_scales, crossflow_factor
@@ -1065,6 +1065,14 @@ def flight_stability(
             )
         s = np.asarray(s, dtype=float)
     terms = _Terms(C=C, s=s, d=d, T=T, lam=lam, model=model)
+    if multiplied_lift is not None:
+        shape = np.shape(multiplied_lift)
+        if shape != (p,):
+            raise ValueError(
+                f"multiplied_lift must hold one C_N_alpha S [m^2/rad] per station "
+                f"of {v.name} (shape ({p},)); got shape {shape}"
+            )
+    _check_resolved(mod, terms, q or 0.0)
 
     x0 = v.x[0]
     if lift_multiplier_range is None:
@@ -1129,6 +1137,15 @@ def flight_stability(
                 gsm = float(((1.0 - k1) * (c_in @ (mod.x_cg - mod.x)) - ssum) / C.sum())
             t_crit = _critical_thrust(mod, terms, q)
             f_crit = _critical_tail_force(mod, terms, q, f_tail)
+            if t_crit.value is not None and T >= t_crit.value:
+                warnings.warn(
+                    f"{v.name}: the thrust ({T:.4g} N) is at or above the critical "
+                    f"thrust at q = {q:g} Pa ({t_crit.value:.4g} N): along the "
+                    "thrust at the flight q the vehicle passes a divergence, so "
+                    "q/q_div does not make it safe",
+                    UserWarning,
+                    stacklevel=3,
+                )
     return FlightStability(
         q_div_Pa=q_div,
         q_Pa=None if q is None else float(q),
@@ -1162,6 +1179,29 @@ def flight_stability(
             "model": model,
         },
     )
+
+
+def _check_resolved(mod: SparseBeam, t: _Terms, q: float) -> None:
+    """An AccuracyWarning when the flight condition's compression exceeds
+    what the lumped model resolves (``mod.axial_resolution``, the Euler load
+    of its weakest segment): beyond it the discrete string stiffness buckles
+    single segments, and q_div, the margin and the critical loads are
+    artefacts of the mesh (on RAM III, 4.7e6 N: a thrust of 6.0e6 N gave
+    q/q_div = 23, one of 6.2e6 N q/q_div = 0.013)."""
+    mu = mod.m / mod.M
+    pl = t.T * mu + q * (t.d - mu * t.d.sum())  # axial station loads
+    P = np.cumsum(pl[::-1])[::-1][1:]  # compression of each segment
+    worst = float(P.max(initial=0.0))
+    if worst > mod.axial_resolution:
+        warnings.warn(
+            f"{mod.vehicle.name}: the compression at the flight condition "
+            f"({worst:.4g} N) exceeds what its {mod.p} stations resolve (the Euler "
+            f"load of the weakest segment, {mod.axial_resolution:.4g} N): q_div, "
+            "the margins and the critical loads are artefacts of the mesh there "
+            "(give more stations)",
+            AccuracyWarning,
+            stacklevel=4,
+        )
 
 
 def _classical(t: _Terms) -> bool:

@@ -1,0 +1,84 @@
+"""Defects an outside review of issue 16's layering found (2026-12-24): each
+test failed on the code before its fix.
+
+* a thrust above what the lumped mesh resolves, or above the critical thrust
+  at the flight q, gave q/q_div = 0.013, "pass", with no word;
+* a flexible margin past divergence was printed as a plain number;
+* a mis-shaped ``multiplied_lift`` gave numpy's matmul message.
+"""
+
+import warnings
+
+import numpy as np
+import pytest
+
+import lvlib
+from lvlib.cli import main
+from lvlib.model import refine_stations
+
+
+@pytest.fixture(scope="module")
+def ram():
+    return lvlib.load_vehicle(lvlib.data_path("ram3"))
+
+
+def messages(record):
+    return [str(w.message) for w in record]
+
+
+def test_thrust_beyond_what_the_mesh_resolves_is_said(ram):
+    """RAM III's 32 stations resolve compressions up to the Euler load of the
+    weakest segment, pi^2 EI / h^2 = 4.73e6 N; at a thrust of 6.2e6 N the
+    string stiffness buckles single segments.  Refining four times raises
+    that load 16 times (h / 4) and the warning goes."""
+    with pytest.warns(lvlib.AccuracyWarning, match=r"exceeds what its 32 stations"):
+        lvlib.flight_stability(ram, thrust=6.2e6)
+    fine = refine_stations(ram, 4)
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        lvlib.flight_stability(fine, thrust=6.2e6)
+    assert not any("stations resolve" in m for m in messages(w))
+
+
+def test_thrust_above_the_critical_thrust_at_q_is_said(ram):
+    """At the flight q the vehicle diverges at a thrust of 3.44e6 N (the
+    critical thrust, a root of the same pencil in T); at 6.2e6 N the smallest
+    positive q root is 29.7 MPa, q/q_div = 0.013, which would read as safe.
+    The warning says the flight condition lies past a divergence; at 2e5 N
+    (below the critical thrust) nothing is said."""
+    fine = refine_stations(ram, 4)
+    with pytest.warns(UserWarning, match=r"at or above the critical thrust") as w:
+        fs = lvlib.flight_stability(fine, thrust=6.2e6)
+    assert fs.critical_thrust_N < 6.2e6 and fs.q_over_q_div < 0.5
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        fs = lvlib.flight_stability(fine, thrust=2e5)
+    assert not any("critical thrust" in m for m in messages(w))
+    assert 2e5 < fs.critical_thrust_N
+
+
+def test_margin_past_divergence_is_marked(ram, capsys):
+    """Above q_div (801 kPa) the flexible margin is the continuation of an
+    unstable trim: at 2 MPa it is 2.27 m, larger than the rigid 1.27 m.  The
+    text output says so; at the flight q it does not."""
+    assert (
+        main(
+            [str(lvlib.data_path("ram3")), "stability", "--q", "2e6"][1:2]
+            + [str(lvlib.data_path("ram3")), "--q", "2e6"]
+        )
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "past divergence" in out
+    folder = str(lvlib.data_path("ram3"))
+    assert main(["stability", folder, "--q", "2e6"]) == 0
+    out = capsys.readouterr().out
+    assert "past divergence" in out
+    assert main(["stability", folder]) == 0
+    assert "past divergence" not in capsys.readouterr().out
+
+
+def test_multiplied_lift_of_the_wrong_shape(ram):
+    with pytest.raises(ValueError, match=r"one C_N_alpha S .* per station .*\(32,\)"):
+        lvlib.flight_stability(ram, multiplied_lift=[1.0])
+    assert np.shape(ram.cna_s) == (32,)
