@@ -253,13 +253,14 @@ import scipy.sparse.linalg
 from numpy.typing import ArrayLike
 
 from .._numerics import (
+    DRAG_STRING_ROUNDOFF,
     GMRES_ACCEPT,
     GMRES_RTOL,
     TRIVIAL_MULTIPLIER_TOL,
     check_lift,
     check_q,
 )
-from ..accuracy import FLIGHT_CONTINUOUS_RTOL
+from ..accuracy import FLIGHT_CONTINUOUS_RTOL, STABILITY_RTOL
 from ..errors import AccuracyWarning, VehicleDataError
 from ..model import Vehicle, scale_lift
 from ..model.limit import continuous
@@ -1112,6 +1113,7 @@ def flight_stability(
             flex = None
             if q is not None:
                 flex = _flexible_margin(mod, terms, q, pencil, q_div)
+            _check_drag_roundoff(mod, terms)
 
         # margins
         x_cp = float(mod.x @ C / C.sum())
@@ -1199,6 +1201,25 @@ def _check_resolved(mod: SparseBeam, t: _Terms, q: float) -> None:
             f"load of the weakest segment, {mod.axial_resolution:.4g} N): q_div, "
             "the margins and the critical loads are artefacts of the mesh there "
             "(give more stations)",
+            AccuracyWarning,
+            stacklevel=4,
+        )
+
+
+def _check_drag_roundoff(mod: SparseBeam, t: _Terms) -> None:
+    """An AccuracyWarning where the drag's string stiffness (in the pencil's
+    q-dependent part) makes round-off exceed STABILITY_RTOL: about
+    DRAG_STRING_ROUNDOFF eps p^2 on q_div and the margin."""
+    if not t.d.any():
+        return
+    est = DRAG_STRING_ROUNDOFF * float(np.finfo(float).eps) * mod.p**2
+    if est > STABILITY_RTOL:
+        warnings.warn(
+            f"{mod.vehicle.name}: with drag, q_div and the flexible margin on "
+            f"{mod.p} stations are computed to about {est:.0e} relative only "
+            "(round-off of the drag's string stiffness grows as the square of the "
+            "station count; fewer stations, or the continuous limit of a "
+            "distributed vehicle, do better)",
             AccuracyWarning,
             stacklevel=4,
         )

@@ -82,3 +82,24 @@ def test_multiplied_lift_of_the_wrong_shape(ram):
     with pytest.raises(ValueError, match=r"one C_N_alpha S .* per station .*\(32,\)"):
         lvlib.flight_stability(ram, multiplied_lift=[1.0])
     assert np.shape(ram.cna_s) == (32,)
+
+
+def test_drag_round_off_is_said_where_it_exceeds_the_contract():
+    """The review perturbed the NASA deck's masses by 1e-14 and saw the
+    powered-flight q_div move by 1e-6 at 50,001 stations; the cause is the
+    drag's string stiffness in the pencil's q part (without drag the same
+    test moves it by 6e-13 at 8,000).  Round-off there is about
+    DRAG_STRING_ROUNDOFF eps p^2: below 1e-9 at 499 stations (silent), 4e-9
+    at 2,002 (an AccuracyWarning), and nothing is said without drag."""
+    nasa = lvlib.load_vehicle(lvlib.data_path("lar12004_sample"))
+
+    def said(n, **kw):
+        v = nasa.lumped(counts=nasa.segment_counts(n))
+        with warnings.catch_warnings(record=True) as w:
+            warnings.simplefilter("always")
+            lvlib.flight_stability(v, **kw)
+        return any("string stiffness" in m for m in messages(w))
+
+    assert not said(500)
+    assert said(2000)
+    assert not said(2000, drag=False)
