@@ -74,6 +74,7 @@ from scipy.linalg.blas import dsyrk
 
 from ..errors import VehicleDataError
 from ..model import Vehicle
+from ..model.limit import require_lumped
 
 __all__ = [
     "InfluenceCoefficients",
@@ -139,7 +140,13 @@ def stiffness_integrals(vehicle: Vehicle) -> tuple[np.ndarray, np.ndarray, np.nd
         :math:`\int_0^{x_r} x\,dx/EI` [1/N].
     beta : ndarray, shape (p,)
         :math:`\int_0^{x_r} x^2 dx/EI` [m/N].
+
+    Raises
+    ------
+    ValueError
+        For a DistributedVehicle (pass one of its meshes, ``dv.lumped(n)``).
     """
+    require_lumped(vehicle, "stiffness_integrals")
     x0 = vehicle.x[0]
     return integrals(
         vehicle.x - x0,
@@ -573,7 +580,13 @@ def influence_coefficients(vehicle: Vehicle) -> InfluenceCoefficients:
     InfluenceCoefficients
         Call ``.sigma()`` [m/N] and ``.rho()`` [rad/N] for the dense
         matrices, or ``.sigma_dot(F)`` and ``.rho_dot(F)`` for products.
+
+    Raises
+    ------
+    ValueError
+        For a DistributedVehicle (pass one of its meshes, ``dv.lumped(n)``).
     """
+    require_lumped(vehicle, "influence_coefficients")
     eta, mu, beta = stiffness_integrals(vehicle)
     x0 = vehicle.x[0]
     _check_joints(
