@@ -320,8 +320,17 @@ class DistributedVehicle(VehicleBase):
     def segment_counts(self, n: int) -> np.ndarray:
         """Elements per segment between breakpoints for about ``n`` stations.
 
-        Each segment gets max(1, round((n - 1) * length / L)) elements.
+        Each segment gets max(1, round((n - 1) * length / L)) elements, so an
+        ``n`` at or below the number of breakpoints (0 included) gives the
+        coarsest mesh, one element per segment.
+
+        Raises
+        ------
+        ValueError
+            If ``n`` is not an integer >= 0 (a bool is not an integer).
         """
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+            raise ValueError(f"stations must be an integer >= 0 (got {n!r})")
         b = self.breakpoints
         h = np.diff(b)
         return np.maximum(1, np.rint((n - 1) * h / (b[-1] - b[0]))).astype(int)

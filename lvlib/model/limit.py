@@ -13,6 +13,7 @@ from __future__ import annotations
 import functools
 import inspect
 import math
+import numbers
 import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
@@ -28,11 +29,13 @@ from .vehicle import Vehicle
 __all__ = [
     "N_MAX",
     "N_START",
+    "N_STATIONS_MIN",
     "ORDER",
     "RefinedValue",
     "continuous",
     "refine",
     "require_lumped",
+    "stations_for_modes",
 ]
 
 
@@ -43,6 +46,9 @@ N_MAX = 2100
 ORDER = 2.0
 #: Safety factor on the asymptotic error estimate of the extrapolated value.
 _SAFETY = 2.0
+#: Doublings beyond the first mesh that a converged refinement needs (four
+#: meshes: two Richardson values to compare).
+_DOUBLINGS = 3
 
 
 @dataclass(frozen=True)
@@ -207,6 +213,52 @@ def require_lumped(vehicle, what: str) -> None:
         )
 
 
+#: The fewest stations a lumped mesh may have (``n_stations``): a free-free
+#: beam of p stations has p - 2 elastic degrees of freedom, so 3 is the
+#: smallest mesh with one.
+N_STATIONS_MIN = 3
+
+
+def _check_limit_options(rtol, n_stations) -> None:
+    """Refuse, in one line, a continuous-limit option that would be dropped or
+    misread: rtol with n_stations (one mesh has no tolerance), an n_stations
+    that is not an integer >= 3 (segment_counts would round it to some mesh),
+    an rtol that is not a finite number > 0."""
+    if rtol is not None and n_stations is not None:
+        raise ValueError(
+            f"rtol and n_stations cannot be given together (got rtol={rtol!r}, "
+            f"n_stations={n_stations!r}): n_stations solves one lumped mesh, "
+            "without extrapolation or tolerance; rtol sets the tolerance of the "
+            "continuous limit; give one of them"
+        )
+    if n_stations is not None and (
+        isinstance(n_stations, bool)
+        or not isinstance(n_stations, numbers.Integral)
+        or n_stations < N_STATIONS_MIN
+    ):
+        raise ValueError(
+            f"n_stations must be an integer >= {N_STATIONS_MIN} (got {n_stations!r})"
+        )
+    if rtol is not None and (
+        isinstance(rtol, bool)
+        or not isinstance(rtol, numbers.Real)
+        or not (rtol > 0 and math.isfinite(rtol))
+    ):
+        raise ValueError(f"rtol must be a finite number > 0 (got {rtol!r})")
+
+
+def stations_for_modes(arguments: Mapping[str, object]) -> int:
+    """The fewest stations a lumped mesh needs for ``arguments["n_modes"]``
+    elastic modes: n_modes + 2 (the two rigid-body modes of a free-free
+    beam); 0 when n_modes is not a positive integer (the lumped solver then
+    refuses it in its own words).  For the ``min_stations`` hook of
+    :func:`continuous`."""
+    n = arguments.get("n_modes")
+    if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
+        return 0
+    return int(n) + 2
+
+
 def _vector(values: list) -> np.ndarray:
     out = np.concatenate([np.atleast_1d(np.asarray(v)) for v in values])
     return out if np.iscomplexobj(out) else out.astype(float)
@@ -273,15 +325,17 @@ def continuous(
     mesh_arguments: Callable[[DistributedVehicle, dict], Callable] | None = None,
     finish: Callable[[object, DistributedVehicle, dict], dict] | None = None,
     resolved: Mapping[str, str] | None = None,
+    min_stations: Callable[[Mapping[str, object]], int] | None = None,
 ):
     """Let a solver of lumped Vehicles take a DistributedVehicle too.
 
     The decorated function keeps the solver's signature and adds two
     keyword-only arguments for distributed vehicles: ``rtol`` (the relative
-    tolerance of the continuous limit; default ``rtol`` here) and
-    ``n_stations`` (solve the lumped vehicle of about that many stations
-    instead, no extrapolation).  A lumped vehicle goes straight to the solver;
-    giving it ``rtol`` or ``n_stations`` is an error.
+    tolerance of the continuous limit, a finite number > 0; default ``rtol``
+    here) or ``n_stations`` (an integer >= 3: solve the lumped vehicle of
+    about that many stations instead, no extrapolation); giving both is an
+    error, as one mesh has no tolerance.  A lumped vehicle goes straight to
+    the solver; giving it ``rtol`` or ``n_stations`` is an error.
 
     For a distributed vehicle every other argument reaches the lumped solver on
     every mesh (so an option it cannot take is its own clear error), and:
@@ -333,6 +387,15 @@ def continuous(
         the first mesh and found on one four times finer, beyond the first
         mesh's reach, the refinement starts from finer meshes (doubling)
         until the first mesh finds it.
+    min_stations : callable, optional
+        ``min_stations(arguments)`` (the arguments with their defaults) is the
+        fewest stations the lumped solver takes for them, for example
+        :func:`stations_for_modes` (n_modes + 2).  The first mesh (about
+        ``N_START`` stations) is doubled until it has that many; where the
+        three doublings beyond it that Richardson needs would then exceed the
+        cap of the refinement (``n_max``, or ``n_max_per_first`` times the
+        mesh of ``N_START`` stations), a ValueError says to give
+        ``n_stations`` instead.
     """
 
     def wrap(solve):
@@ -363,13 +426,19 @@ def continuous(
                         f"{name} applies to lumped vehicles only; {vehicle.name} "
                         f"is a distributed vehicle: {instead}"
                     )
+            _check_limit_options(rtol, n_stations)
             tol = default_rtol if rtol is None else rtol
+            needed = 0
+            if min_stations is not None:
+                full = sig.bind(vehicle, *args, **kw)
+                full.apply_defaults()
+                needed = min_stations(full.arguments)
             if arguments.get("joints") is False and vehicle.joint_x.size:
                 # rigid joints, spread or point, before any mesh is lumped (a
                 # spread joint is part of the meshes' EI, which the lumped
                 # solver's joints=False cannot see)
                 vehicle = vehicle.without_joints()
-            return _solve_limit(vehicle, solve, arguments, tol, n_stations)
+            return _solve_limit(vehicle, solve, arguments, tol, n_stations, needed)
 
         params = list(sig.parameters.values())
         kinds = inspect.Parameter.KEYWORD_ONLY
@@ -387,7 +456,32 @@ def continuous(
 
     default_rtol = rtol
 
-    def _solve_limit(dv, solve, arguments, tol, n_stations):
+    def _first_mesh(dv, arguments, needed) -> np.ndarray:
+        """Elements per segment of the refinement's first mesh: about N_START
+        stations, doubled until it has ``needed``."""
+        counts = dv.segment_counts(N_START)
+        natural = n = dv.lumped(counts=counts).n_stations
+        if n >= needed:
+            return counts
+        while n < needed:
+            counts = 2 * counts
+            n = dv.lumped(counts=counts).n_stations
+        cap = n_max
+        if n_max_per_first is not None:
+            cap = max(n_max, n_max_per_first * natural)
+        if 2**_DOUBLINGS * n > cap:
+            given = ", ".join(f"{k}={v!r}" for k, v in arguments.items())
+            raise ValueError(
+                f"{what} of {dv.name}: {given} needs lumped meshes of at least "
+                f"{needed} stations; the continuous limit would start from a "
+                f"{n}-station mesh and refine to {2**_DOUBLINGS} times as many "
+                f"stations, past its cap of {cap}: to solve one lumped mesh "
+                f"instead, give the n_stations argument of the API (an integer "
+                f">= {needed})"
+            )
+        return counts
+
+    def _solve_limit(dv, solve, arguments, tol, n_stations, needed):
         extra = (
             (lambda v, counts: {})
             if mesh_arguments is None
@@ -429,7 +523,7 @@ def continuous(
 
         if n_stations is not None:
             return done(at(dv.segment_counts(n_stations)), {}, None)
-        counts = dv.segment_counts(N_START)
+        counts = _first_mesh(dv, arguments, needed)
         coarse = at(counts)
 
         def beyond_reach(coarse, counts) -> bool:

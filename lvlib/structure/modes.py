@@ -42,7 +42,7 @@ from scipy.linalg.lapack import dsyevd, dsyevr
 from ..accuracy import FREQUENCY_RTOL, LOST_RTOL, SHAPE_LOST, SHAPE_RTOL
 from ..errors import AccuracyWarning, VehicleDataError
 from ..model import Vehicle, nondimensional
-from ..model.limit import continuous
+from ..model.limit import continuous, stations_for_modes
 from .fe_model import (
     SHIFT,
     condensed_with_rotations,
@@ -260,7 +260,12 @@ def _scaled(vehicle: Vehicle) -> _Scaled:
     return _Scaled(ic, v.mass, grid, (J0, J1, J2), nd.length, nd.mass, nd.ei_ref, v)
 
 
-@continuous(refined={"omega": "omega_rad_s"}, what="free-free frequencies", base="fine")
+@continuous(
+    refined={"omega": "omega_rad_s"},
+    what="free-free frequencies",
+    base="fine",
+    min_stations=stations_for_modes,
+)
 def free_free_modes(
     vehicle: Vehicle,
     n_modes: int = 3,
@@ -284,7 +289,8 @@ def free_free_modes(
         shift-invert Lanczos, for fine discretisations (10^4 to 10^5
         stations); see :func:`lvlib.structure.sparse_free_free_modes`.
     eigensolver : {"auto", "eigh", "lanczos"}, optional
-        For ``method="dense"``: ``"eigh"`` assembles the symmetric p x p
+        For ``method="dense"`` (with ``method="sparse"`` anything but
+        ``"auto"`` is an error): ``"eigh"`` assembles the symmetric p x p
         matrix and calls LAPACK (all modes, or the requested subset);
         ``"lanczos"`` finds the requested modes matrix-free by ARPACK, with
         O(p) work per iteration.  ``"auto"`` (default) uses Lanczos when
@@ -295,7 +301,9 @@ def free_free_modes(
         reached (:func:`lvlib.model.limit.continuous`).
     n_stations : int, optional
         Distributed vehicles only: solve the lumped vehicle of about this many
-        stations instead (no extrapolation, no error estimate).
+        stations instead (no extrapolation, no error estimate); not with
+        ``rtol``.  The continuous limit's first mesh has at least
+        ``n_modes + 2`` stations (:func:`lvlib.model.limit.stations_for_modes`).
 
     Returns
     -------
@@ -307,7 +315,9 @@ def free_free_modes(
     Raises
     ------
     ValueError
-        If ``n_modes`` is not between 1 and p-2.
+        If ``n_modes`` is not between 1 and p-2, ``method`` or
+        ``eigensolver`` is not one of its values, or ``eigensolver`` is not
+        ``"auto"`` with ``method="sparse"``.
     VehicleDataError
         If the data overflow double precision even in nondimensional form
         (the message names the file and row), or the flexibility matrix is
@@ -403,6 +413,12 @@ def free_free_modes(
             f"eigensolver must be 'auto', 'eigh' or 'lanczos' (got {eigensolver!r})"
         )
     if method == "sparse":
+        if eigensolver != "auto":
+            raise ValueError(
+                f"eigensolver={eigensolver!r} applies to method='dense' only; "
+                "method='sparse' has its own shift-invert Lanczos solver: drop "
+                "eigensolver, or use method='dense'"
+            )
         try:
             with np.errstate(all="ignore"):
                 fm = sparse_free_free_modes(vehicle, n_modes)
@@ -414,7 +430,7 @@ def free_free_modes(
                 ),
                 stacklevel=3,
             )
-            return free_free_modes(vehicle, n_modes, eigensolver=eigensolver)
+            return free_free_modes(vehicle, n_modes)  # eigensolver is "auto"
         return _modes_from(vehicle, fm.omega, fm.deflection, fm.slope)
     if method != "dense":
         raise ValueError(f"method must be 'dense' or 'sparse' (got {method!r})")
