@@ -11,8 +11,8 @@ not even two digits are right, a :class:`lvlib.VehicleDataError`).
   distributed vehicle (Richardson extrapolation over doubled meshes); the
   result's ``error_estimate`` states what was reached.
 * ``FLIGHT_CONTINUOUS_RTOL``: the same for the powered-flight quantities, whose
-  pencils are unsymmetric and whose meshes are capped lower (each mesh is a dense
-  O(p^3) solve).
+  pencils are unsymmetric (each mesh is one sparse LU of the pencil and an
+  eigensolution of its condensed operator, :mod:`lvlib.stability.flight`).
 * ``STABILITY_RTOL``: q_div and the flexible margin of a lumped vehicle,
   relative (the dense and matrix-free paths agree to it); where round-off
   alone may exceed it (a vehicle stiff against its lift, q far above the

@@ -22,15 +22,16 @@ the terminal's encoding lacks are printed as backslash escapes.
 Threads: the command runs its linear algebra on one BLAS thread
 (:data:`CLI_BLAS_THREADS`) unless ``OPENBLAS_NUM_THREADS`` or
 ``OMP_NUM_THREADS`` is set, which it then leaves to OpenBLAS.  Its matrices
-are small to moderate (dense pencils up to 600 stations, matrix-free beyond),
-where OpenBLAS's threads gain little and, on a shared machine, compete with
-every other process: ``lvlib stability data/lar12004_sample --no-joints``
-took 2.8 s of CPU on one thread and 9.9 s on two (2 cores, load average
-1.8).  numpy is imported before any code of the command runs (``lvlib``'s
-``__init__``), so the environment variables cannot be set from here; the
-thread count is set at run time in every OpenBLAS loaded (numpy's and
-SciPy's), and restored when :func:`main` returns.  Elsewhere (another BLAS,
-no ``/proc``) nothing is changed.
+are small to moderate (dense blocks of typically a few hundred rows, sparse LU
+factors and matrix-free products beyond), where OpenBLAS's threads gain little
+and, on a shared machine, compete with every other process:
+``lvlib stability data/lar12004_sample --no-joints`` took 2.8 s of CPU on one
+thread and 9.9 s on two (2 cores, load average 1.8).  numpy is imported
+before any code of the command runs (``lvlib``'s ``__init__``), so the
+environment variables cannot be set from here; the thread count is set at
+run time in every OpenBLAS loaded (numpy's and SciPy's), and restored when
+:func:`main` returns.  Elsewhere (another BLAS, no ``/proc``) nothing is
+changed.
 """
 
 from __future__ import annotations
