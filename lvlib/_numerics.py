@@ -26,7 +26,6 @@ __all__ = [
     "TOTAL_LIFT_TOL",
     "TRIVIAL_MULTIPLIER_TOL",
     "ZERO_TOL",
-    "DRAG_STRING_ROUNDOFF",
     "check_lift",
     "check_q",
     "roundoff",
@@ -54,14 +53,6 @@ ROUNDOFF_GROWTH = 100.0
 #: margin tends to a finite limit, which the margin system, dominated by q C
 #: rho, reaches to about eps cond(C rho) instead).
 ROUNDOFF_MEASURED = 1e8
-#: The powered-flight pencil with drag carries the string stiffness of the
-#: drag's axial loads in its q-dependent part, a second difference of the
-#: computed deflections (entries P / h): its round-off grows as the square of
-#: the station count, about DRAG_STRING_ROUNDOFF eps p^2 relative on q_div and
-#: the flexible margin (measured on the NASA sample deck lumped at 1,000 to
-#: 16,000 stations: the scatter about a smooth h^2 fit, 1.7e-8 at 4,017 and
-#: 1.9e-7 at 16,016 stations; without drag it stays below 1e-11 at 31,745).
-DRAG_STRING_ROUNDOFF = 4.0
 #: A lift multiplier |K1| at or below this is the trivial root K1 = 0 (no
 #: aerodynamic load at all), not a divergence.
 TRIVIAL_MULTIPLIER_TOL = 1e-8

@@ -253,14 +253,13 @@ import scipy.sparse.linalg
 from numpy.typing import ArrayLike
 
 from .._numerics import (
-    DRAG_STRING_ROUNDOFF,
     GMRES_ACCEPT,
     GMRES_RTOL,
     TRIVIAL_MULTIPLIER_TOL,
     check_lift,
     check_q,
 )
-from ..accuracy import FLIGHT_CONTINUOUS_RTOL, STABILITY_RTOL
+from ..accuracy import FLIGHT_CONTINUOUS_RTOL
 from ..errors import AccuracyWarning, VehicleDataError
 from ..model import Vehicle, scale_lift
 from ..model.limit import continuous
@@ -457,30 +456,44 @@ class _Layout:
         return np.bincount(r, weights=w * v[c], minlength=self.p)
 
 
-def _assemble(beam: SparseBeam, t: _Terms, q: float):
+def _assemble(beam: SparseBeam, t: _Terms, q: float, q_part: bool = False):
     """What the trim pencil and the margin system share (one assembly).
 
     Returns the COO triplets of every row except the two closure columns,
     the layout, the normal-acceleration column of the load rows as its
     constant and q parts (inertia m, the crossflow's lift and the axial loads'
     transverse component), the axial station loads and the relative drag
-    delta.
+    delta.  With ``q_part`` the triplets are those of the q-dependent entries
+    only, per unit q (the lift's and the couple's, the drag's string
+    stiffness): the parameter part of a pencil assembled as it is, not as the
+    difference of two assemblies (which lost the drag's and the lift's digits
+    to the thrust's: eps T / (q d) relative).
     """
     p = beam.p
     lay = _Layout(beam, t.s is not None)
     (acc0, acc1), pl, delta = _loads(beam, t, q)
-    K = beam.string(pl).tocoo()
+    K = beam.string(delta if q_part else pl).tocoo()
     C = t.C
     st = np.arange(p)
     ar, ac, aw = lay.angle
-    rows = [st, ar, K.row]
-    cols = [st, ac, lay.deflection[K.col]]
-    vals = [np.ones(p), -q * C[ar] * aw, -K.data]
+    qq = 1.0 if q_part else q
+    rows = [ar, K.row]
+    cols = [ac, lay.deflection[K.col]]
+    vals = [-qq * C[ar] * aw, -K.data]
+    if not q_part:
+        rows, cols, vals = [st] + rows, [st] + cols, [np.ones(p)] + vals
     if lay.c is not None:
         s = t.s
-        rows += [p + st, p + ar]
-        cols += [p + st, ac]
-        vals += [np.ones(p), -q * s[ar] * aw]
+        rows.append(p + ar)
+        cols.append(ac)
+        vals.append(-qq * s[ar] * aw)
+        if not q_part:
+            rows.append(p + st)
+            cols.append(p + st)
+            vals.append(np.ones(p))
+    if q_part:
+        trip = (np.concatenate(rows), np.concatenate(cols), np.concatenate(vals))
+        return trip, lay, (acc0, acc1), pl, delta
     br, bc, bv = beam.relations(lay.beam, 0, lay.c)
     rows.append(br)
     cols.append(bc)
@@ -556,6 +569,15 @@ def _pencil(beam: SparseBeam, t: _Terms, q: float) -> scipy.sparse.csc_array:
     if t.s is not None:
         psi[p:] -= t.s
     return _matrix(trip, lay, (psi, acc0 + q * acc1))
+
+
+def _pencil_parts(beam: SparseBeam, t: _Terms):
+    """N0 and N1 of N(q) = N0 + q N1 (:func:`_pencil`), each assembled
+    directly (the psi column is q-independent; the a' column's q part is
+    acc1)."""
+    N0 = _pencil(beam, t, 0.0)
+    trip, lay, (_, acc1), _, _ = _assemble(beam, t, 1.0, q_part=True)
+    return N0, _matrix(trip, lay, (np.zeros_like(acc1), acc1))
 
 
 def _fixed_q(beam: SparseBeam, t: _Terms, q: float) -> scipy.sparse.csc_array:
@@ -1099,8 +1121,7 @@ def flight_stability(
             q_div = trim.q_div(C)
             flex = None if q is None else trim.flexible_margin(C, q)
         else:
-            N0 = _pencil(mod, terms, 0.0)
-            N1 = _pencil(mod, terms, 1.0) - N0
+            N0, N1 = _pencil_parts(mod, terms)
             pencil = _Equilibrated(N0, N1)  # its LU serves the margin too
             q_div = _roots(
                 N0,
@@ -1113,7 +1134,6 @@ def flight_stability(
             flex = None
             if q is not None:
                 flex = _flexible_margin(mod, terms, q, pencil, q_div)
-            _check_drag_roundoff(mod, terms)
 
         # margins
         x_cp = float(mod.x @ C / C.sum())
@@ -1139,9 +1159,10 @@ def flight_stability(
                 gsm = float(((1.0 - k1) * (c_in @ (mod.x_cg - mod.x)) - ssum) / C.sum())
             t_crit = _critical_thrust(mod, terms, q)
             f_crit = _critical_tail_force(mod, terms, q, f_tail)
-            if t_crit.value is not None and T >= t_crit.value:
+            # (above by more than round-off: at q = q_div, T is the root)
+            if t_crit.value is not None and T > t_crit.value * (1 + 1e-8):
                 warnings.warn(
-                    f"{v.name}: the thrust ({T:.4g} N) is at or above the critical "
+                    f"{v.name}: the thrust ({T:.4g} N) is above the critical "
                     f"thrust at q = {q:g} Pa ({t_crit.value:.4g} N): along the "
                     "thrust at the flight q the vehicle passes a divergence, so "
                     "q/q_div does not make it safe",
@@ -1201,25 +1222,6 @@ def _check_resolved(mod: SparseBeam, t: _Terms, q: float) -> None:
             f"load of the weakest segment, {mod.axial_resolution:.4g} N): q_div, "
             "the margins and the critical loads are artefacts of the mesh there "
             "(give more stations)",
-            AccuracyWarning,
-            stacklevel=4,
-        )
-
-
-def _check_drag_roundoff(mod: SparseBeam, t: _Terms) -> None:
-    """An AccuracyWarning where the drag's string stiffness (in the pencil's
-    q-dependent part) makes round-off exceed STABILITY_RTOL: about
-    DRAG_STRING_ROUNDOFF eps p^2 on q_div and the margin."""
-    if not t.d.any():
-        return
-    est = DRAG_STRING_ROUNDOFF * float(np.finfo(float).eps) * mod.p**2
-    if est > STABILITY_RTOL:
-        warnings.warn(
-            f"{mod.vehicle.name}: with drag, q_div and the flexible margin on "
-            f"{mod.p} stations are computed to about {est:.0e} relative only "
-            "(round-off of the drag's string stiffness grows as the square of the "
-            "station count; fewer stations, or the continuous limit of a "
-            "distributed vehicle, do better)",
             AccuracyWarning,
             stacklevel=4,
         )
@@ -1356,8 +1358,7 @@ def _flexible_margin(
         if x_sm is not None:
             return x_sm
     A0, b0, lay = _margin_system(beam, t, 0.0)
-    A1, b1, _ = _margin_system(beam, t, 1.0)
-    A1, b1 = A1 - A0, b1 - b0
+    A1, b1 = _margin_q_part(beam, t)
     it = lay.n - 1
     order = _order(beam, t)
     if q > 0:
@@ -1524,6 +1525,19 @@ def _solve(A, b, beam: SparseBeam, q: float, order: _Order | None = None) -> np.
 def _alpha(lay: _Layout, t: _Terms, beam: SparseBeam, v: np.ndarray) -> np.ndarray:
     """Local angle of attack at the stations at tail slope 1."""
     return 1.0 + lay.alpha(v) - t.lam * beam.dx * v[lay.n - 2]
+
+
+def _margin_q_part(beam: SparseBeam, t: _Terms):
+    """The q part of the margin system, A(q) = A(0) + q A1, b(q) = b(0) + q
+    b1, assembled directly (:func:`_assemble` with ``q_part``)."""
+    trip, lay, (_, acc1), _, delta = _assemble(beam, t, 1.0, q_part=True)
+    p = beam.p
+    A1 = _matrix(trip, lay, (acc1, np.zeros_like(acc1)))
+    b1 = np.zeros(lay.n)
+    b1[:p] = t.C + delta
+    if t.s is not None:
+        b1[p : 2 * p] = t.s
+    return A1, b1
 
 
 def _margin_system(beam: SparseBeam, t: _Terms, q: float):

@@ -47,7 +47,7 @@ def test_thrust_above_the_critical_thrust_at_q_is_said(ram):
     The warning says the flight condition lies past a divergence; at 2e5 N
     (below the critical thrust) nothing is said."""
     fine = refine_stations(ram, 4)
-    with pytest.warns(UserWarning, match=r"at or above the critical thrust") as w:
+    with pytest.warns(UserWarning, match=r"is above the critical thrust") as w:
         fs = lvlib.flight_stability(fine, thrust=6.2e6)
     assert fs.critical_thrust_N < 6.2e6 and fs.q_over_q_div < 0.5
     with warnings.catch_warnings(record=True) as w:
@@ -84,22 +84,45 @@ def test_multiplied_lift_of_the_wrong_shape(ram):
     assert np.shape(ram.cna_s) == (32,)
 
 
-def test_drag_round_off_is_said_where_it_exceeds_the_contract():
+def test_drag_does_not_cost_digits_with_the_mesh():
     """The review perturbed the NASA deck's masses by 1e-14 and saw the
-    powered-flight q_div move by 1e-6 at 50,001 stations; the cause is the
-    drag's string stiffness in the pencil's q part (without drag the same
-    test moves it by 6e-13 at 8,000).  Round-off there is about
-    DRAG_STRING_ROUNDOFF eps p^2: below 1e-9 at 499 stations (silent), 4e-9
-    at 2,002 (an AccuracyWarning), and nothing is said without drag."""
+    powered-flight q_div move by 1e-6 at 50,001 stations (9e-8 at 7,999).
+    The cause was the pencil's q part formed as the difference of two
+    assemblies: the drag's string stiffness, per unit q, subtracted from the
+    thrust's, lost eps T / (q d) of its digits.  Assembled directly, the
+    same perturbation moves q_div by about 1e-12 at 2,002 stations, as a
+    problem of condition ~100 should."""
+    from dataclasses import replace
+
     nasa = lvlib.load_vehicle(lvlib.data_path("lar12004_sample"))
+    v = nasa.lumped(counts=nasa.segment_counts(2000))
+    rng = np.random.default_rng(1)
+    base = lvlib.flight_stability(v, q=None).q_div_Pa
+    for _ in range(2):
+        m = v.mass * (1 + 1e-14 * rng.standard_normal(v.mass.size))
+        q = lvlib.flight_stability(replace(v, mass=m), q=None).q_div_Pa
+        assert abs(q / base - 1) < 1e-11
 
-    def said(n, **kw):
-        v = nasa.lumped(counts=nasa.segment_counts(n))
-        with warnings.catch_warnings(record=True) as w:
-            warnings.simplefilter("always")
-            lvlib.flight_stability(v, **kw)
-        return any("string stiffness" in m for m in messages(w))
 
-    assert not said(500)
-    assert said(2000)
-    assert not said(2000, drag=False)
+@pytest.mark.parametrize("k", [1e-6, 1e6, 1e12])
+def test_powered_flight_answers_do_not_depend_on_the_units(ram, k):
+    """EI, q and T times k, joint flexibilities divided by k: the same
+    problem in other units (forces times k, the masses and lengths kept), so
+    q_div scales by k and the margin does not change.  The margin moved by
+    8e-8 at k = 1e6 and 3.5e-3 at 1e9 before the q part was assembled
+    directly (the difference of two assemblies lost eps T k / (q C))."""
+    from dataclasses import replace
+
+    T = 1e6
+    base = lvlib.flight_stability(ram, thrust=T)
+    v = replace(
+        ram,
+        ei=ram.ei * k,
+        joint_kappa=ram.joint_kappa / k,
+        dynamic_pressure=ram.dynamic_pressure * k,
+    )
+    r = lvlib.flight_stability(v, thrust=T * k)
+    assert r.q_div_Pa == pytest.approx(k * base.q_div_Pa, rel=1e-12)
+    assert r.static_margin_flexible_m == pytest.approx(
+        base.static_margin_flexible_m, rel=1e-10
+    )
