@@ -94,8 +94,7 @@ def large(rounds: int) -> None:
                 beam = SparseBeam(v)
                 T, d, _, _ = flight.resolve_terms(v, thrust=2e5)
                 t = flight._Terms(C=v.cna_s, s=None, d=d, T=T, lam=0.0)
-                n0 = flight._pencil(beam, t, 0.0)
-                n1 = flight._pencil(beam, t, 1.0) - n0
+                n0, n1 = flight._pencil_parts(beam, t)
                 pencil = flight._Equilibrated(n0, n1)
                 q_div = flight._roots(n0, n1, smallest_positive, pencil=pencil).value
                 if shared:

@@ -708,8 +708,8 @@ def _validate(v: DistributedVehicle) -> None:
             f"EI = {as_typed(P, 'ei', bad[0], v.ei[bad[0]])} is too small "
             "for double precision"
         )
+    _validate_joint_segments(v)  # a spread joint is named by its segment
     validate_joints(v, "properties.csv")
-    _validate_joint_segments(v)
     _validate_joint_gaps(v)
     mu = v.mass_per_length
     if not np.sum(np.diff(v.x) * (mu[1:] + mu[:-1])) > 0:
@@ -728,13 +728,22 @@ def _validate_joint_segments(v: DistributedVehicle) -> None:
             f"{where}: joint_segments must give (aft, forward) for each of the "
             f"{v.joint_x.size} joints (got shape {seg.shape})"
         )
+    J, P = "joints.csv", "properties.csv"
     for j in np.flatnonzero(v.spread):
         a, b = seg[j]
         if not (v.x[0] <= a < b <= v.x[-1]):
+            seg_ = (
+                f"the segment from {typed_position(J, j, a, 'x_aft')} to "
+                f"{typed_position(J, j, b, 'x_fwd')}"
+            )
+            why = (
+                "must have x_aft < x_fwd"
+                if not a < b
+                else f"is outside the vehicle ({typed_position(P, 0, v.x[0])} to "
+                f"{typed_position(P, -1, v.x[-1])})"
+            )
             raise VehicleDataError(
-                f"{where}, row {j + 1}, columns x_aft and x_fwd: the segment "
-                f"[{a:g}, {b:g}] m must have x_aft < x_fwd and lie within the "
-                f"vehicle ({v.x[0]:g} to {v.x[-1]:g} m)"
+                f"{where}, row {j + 1}, columns x_aft and x_fwd: {seg_} {why}"
             )
         if abs(v.joint_x[j] - 0.5 * (a + b)) > 1e-12 * v.length:
             raise VehicleDataError(

@@ -48,8 +48,9 @@ def as_typed(fname: str, q: str, i: int, value: float) -> str:
     return fmt(value) if strings is None else cut(strings[i])
 
 
-def typed_position(fname: str, i: int, value: float) -> str:
-    """Position i as typed, with its unit: '50 in', '22.8000001 m'."""
+def typed_position(fname: str, i: int, value: float, q: str = "x") -> str:
+    """Position i of column q (x, x_aft, x_fwd) as typed, with its unit:
+    '50 in', '22.8000001 m'."""
     typed = TYPED.get() or {}
-    header = typed.get(fname, {}).get("x", ("x_m",))[0]
-    return f"{as_typed(fname, 'x', i, value)} {header.split('_', 1)[1]}"
+    header = typed.get(fname, {}).get(q, (f"{q}_m",))[0]
+    return f"{as_typed(fname, q, i, value)} {header.rsplit('_', 1)[1]}"

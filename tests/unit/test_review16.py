@@ -126,3 +126,19 @@ def test_powered_flight_answers_do_not_depend_on_the_units(ram, k):
     assert r.static_margin_flexible_m == pytest.approx(
         base.static_margin_flexible_m, rel=1e-10
     )
+
+
+def test_a_spread_joint_outside_the_vehicle_is_quoted_as_typed(tmp_path):
+    """The message named a column x that joints.csv does not have and mixed
+    metres with the file's inches ("joint at 4.04495 m is outside the vehicle
+    (0. in to 103. in)"); it names x_aft and x_fwd, in inches as typed."""
+    import shutil
+
+    d = tmp_path / "v"
+    shutil.copytree(lvlib.data_path("lar12004_sample"), d)
+    (d / "joints.csv").write_text("x_aft_in,x_fwd_in,kappa_rad_per_inlb\n158.5,160,1e-5\n")
+    with pytest.raises(lvlib.VehicleDataError) as e:
+        lvlib.load_vehicle(d)
+    msg = str(e.value)
+    assert "columns x_aft and x_fwd" in msg and "from 158.5 in to 160 in" in msg
+    assert "outside the vehicle (0. in to 103. in)" in msg and " m " not in msg
