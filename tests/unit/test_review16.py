@@ -136,7 +136,8 @@ def test_a_spread_joint_outside_the_vehicle_is_quoted_as_typed(tmp_path):
 
     d = tmp_path / "v"
     shutil.copytree(lvlib.data_path("lar12004_sample"), d)
-    (d / "joints.csv").write_text("x_aft_in,x_fwd_in,kappa_rad_per_inlb\n158.5,160,1e-5\n")
+    text = "x_aft_in,x_fwd_in,kappa_rad_per_inlb\n158.5,160,1e-5\n"
+    (d / "joints.csv").write_text(text)
     with pytest.raises(lvlib.VehicleDataError) as e:
         lvlib.load_vehicle(d)
     msg = str(e.value)
