@@ -28,6 +28,7 @@ __all__ = [
     "ZERO_TOL",
     "check_lift",
     "check_q",
+    "is_real",
     "roundoff",
 ]
 
@@ -39,7 +40,10 @@ __all__ = [
 #: powered-flight (1e-8) solvers used before they shared one driver; ZERO_TOL
 #: the classical one (the powered flight's was 1e-12): below it an eigenvalue
 #: of a nonsymmetric matrix whose eigenvectors have condition 1e5 is
-#: round-off, and a root 1e10 times the smallest one is no answer.
+#: round-off, and a root 1e10 times the smallest one is no answer.  The same
+#: REAL_TOL decides, through :func:`is_real`, whether omega^2 of a mode under
+#: thrust and a frequency omega are real (the report and the trajectory used
+#: 1e-9 on omega before).
 REAL_TOL = 1e-8
 ZERO_TOL = 1e-10
 #: The round-off of the trim problems: q_div and the flexible margin at q
@@ -72,6 +76,33 @@ GMRES_ACCEPT = 1e3 * GMRES_RTOL
 #: ARNOLDI_K_MAX.
 ARNOLDI_K = 8
 ARNOLDI_K_MAX = 64
+
+
+def is_real(z: np.ndarray | complex, tol: float = REAL_TOL) -> np.ndarray:
+    """Where a computed complex number counts as real: |Im z| <= tol |z|
+    (default REAL_TOL).
+
+    The one test of "real" for eigenvalues and frequencies: a root of a trim
+    pencil, omega^2 of a mode under thrust (its imaginary part round-off, not
+    flutter), and a frequency omega itself (real: an oscillation).  A
+    frequency is imaginary (omega^2 < 0: divergence) where ``is_real(1j *
+    omega)``, and complex (a coalesced pair: flutter) where neither holds.
+
+    Parameters
+    ----------
+    z : complex or ndarray
+        The numbers (any unit; the test is relative).
+    tol : float, optional
+        Relative tolerance on the imaginary part.
+
+    Returns
+    -------
+    ndarray of bool
+        Same shape as ``z`` (a 0-d array for a scalar).  A real dtype is real
+        everywhere; zero counts as real.
+    """
+    z = np.asarray(z)
+    return np.abs(z.imag) <= tol * np.abs(z)
 
 
 def roundoff(growth: float) -> float:

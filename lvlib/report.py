@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from ._numerics import is_real
 from .model import Vehicle
 from .stability import STABILITY_INDEX_LIMIT, FlightStability
 from .stability.evaluate import StabilityReport
@@ -103,9 +104,9 @@ def _thrust_states(mt: ModesUnderThrust) -> tuple[list[int], list[int]]:
     w = np.asarray(mt.omega)
     flutter, diverge = [], []
     for i, wi in enumerate(np.atleast_1d(w), start=1):
-        if wi.imag == 0:
+        if is_real(wi):
             continue
-        (diverge if abs(wi.real) <= 1e-9 * abs(wi.imag) else flutter).append(i)
+        (diverge if is_real(1j * wi) else flutter).append(i)
     return flutter, diverge
 
 
@@ -139,9 +140,9 @@ def thrust_modes_text(vehicle, mt: ModesUnderThrust) -> str:
     two_pi = 2.0 * math.pi
     for i, w in enumerate(np.atleast_1d(mt.omega), start=1):
         a, b = float(np.real(w)), abs(float(np.imag(w)))
-        if b == 0:
+        if is_real(w):
             lines.append(f"{i:>4}  {a:>14.4f}  {a / two_pi:>10.4f}")
-        elif abs(a) <= 1e-9 * b:
+        elif is_real(1j * w):
             lines.append(
                 f"{i:>4}  imaginary: +/- {b:.4f} i rad/s (omega^2 < 0: divergence)"
             )

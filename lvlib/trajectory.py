@@ -59,6 +59,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._numerics import is_real
 from .errors import VehicleDataError
 from .flutter import GAMMA_AIR, FinPlanform, flutter_margin
 from .io.ork import FlightHistory, OrkRocket, to_distributed
@@ -254,9 +255,7 @@ def _one(rocket, fl, t, n_stations, n_modes):
         rep = evaluate(v, q=q, thrust=thrust)
         mt = modes_under_thrust(v, thrust, n_modes)
     om = np.asarray(mt.omega)
-    omega = np.where(
-        np.abs(om.imag) <= 1e-9 * np.abs(om), om.real.astype(float), math.nan
-    )
+    omega = np.where(is_real(om), om.real.astype(float), math.nan)
     fs = rep.flight
     crit = (
         math.nan if fs is None or fs.critical_thrust_N is None else fs.critical_thrust_N

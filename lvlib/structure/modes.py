@@ -58,7 +58,7 @@ from .influence import (
     vehicle_shear,
 )
 
-__all__ = ["Modes", "free_free_modes"]
+__all__ = ["Modes", "free_free_modes", "normalise_columns"]
 
 _EPS = np.finfo(float).eps
 #: Largest p for which flagged upper modes are recomputed from the dense
@@ -505,7 +505,7 @@ def _flexibility_modes(vehicle, sc, R, W, n_modes, solve):
     sq = np.sqrt(m)
     y = z / sq[:, None]
     _elastic_part(sc, y)  # z strays into H's null space by ~ eps h / lambda_k
-    ymax = 1.0 / np.abs(_normalise_columns(y))  # largest |y| before scaling
+    ymax = 1.0 / np.abs(normalise_columns(y))  # largest |y| before scaling
     # error of the unit modes: at most err_shape / sqrt(m_n) at station n
     dy = np.fmin(err_shape / (sq.min() * ymax), 1.0)
     # The eigenvector error is a mix of the other modes; the flexibility
@@ -630,7 +630,7 @@ def _rotary_modes(vehicle, sc, n_modes, eigensolver):
     u -= R @ (W.T @ u)  # no net inertia force or moment (couples included)
     y, psi = u[:p], np.zeros((p, n_modes))
     psi[Q] = u[p:]
-    scale = _normalise_columns(y)
+    scale = normalise_columns(y)
     psi *= scale[None, :]
     dy = np.fmin(err_shape * np.abs(scale) / np.sqrt(m.min()), 1.0)
     slope, moment, err_slope, err_moment = _post_process(sc, y, omega, dy, psi)
@@ -926,7 +926,7 @@ def _stiffness_fallback(vehicle, sc, bad, omega, y, slope, moment, err_omega, er
     cols = np.arange(k)
     big = np.argmax(np.abs(yf), axis=0)
     before = yf[big, cols].copy()
-    _normalise_columns(yf)
+    normalise_columns(yf)
     sf = sf * (yf[big, cols] / before)[None, :]  # the same scale and sign as yf
     om = np.sqrt(np.where(lam > 0, lam, np.nan))
     F = yf * sc.m[:, None] * lam[None, :]
@@ -1066,7 +1066,7 @@ def _stiffness_candidates(sc, lam, z, gap, kscale, theta, e_theta, e_mix, moment
     ys = z / sq[:, None]
     theta = theta.copy()
     _elastic_part(sc, ys, theta)
-    scale = _normalise_columns(ys)
+    scale = normalise_columns(ys)
     # error of the unit modes: at most es / sqrt(m_n) times the scale at n
     dy = np.fmin(es * np.abs(scale) / sq.min(), 1.0)
     om = np.sqrt(lam)
@@ -1283,19 +1283,53 @@ def _warn_accuracy(vehicle, bad, err_omega, err) -> None:
     )
 
 
-def _normalise_columns(y: np.ndarray) -> np.ndarray:
-    """Scale columns of ``y`` in place to max |y| = 1, last entry positive;
-    returns the factors.
+def normalise_columns(y: np.ndarray) -> np.ndarray:
+    """Scale the columns of ``y`` (mode shapes, one per column) in place to a
+    largest magnitude of 1 with the forward end positive; return the factors.
 
-    Where the last entry is zero to round-off (|y_last| < 1e-9 max|y|), the
-    sign makes the largest-magnitude entry positive instead.
+    This is the sign rule of every mode shape lvlib returns (free-free, and
+    under thrust): the last entry (station p-1, the forward end) is made
+    positive; where it is zero to round-off (|y_last| <= 1e-9 max|y|), the
+    largest-magnitude entry is made positive instead.
+
+    A complex column (a mode under thrust past a flutter load) is first
+    turned by the unit phase that makes its largest-magnitude entry real
+    (the best-determined phase reference), then given the sign that makes
+    the real part of the forward end positive, or, where that real part is
+    zero to round-off (<= 1e-9 max|y|), the largest entry positive; it is
+    scaled to max |y| = 1 and its largest entry set exactly real.  For a
+    column whose imaginary part is zero this is the real rule: the phase of
+    a real entry is its sign, and the product of the two signs is that of
+    the forward end (or of the largest entry).
+
+    Parameters
+    ----------
+    y : ndarray, shape (p, k), real or complex
+        Columns to normalise (overwritten).
+
+    Returns
+    -------
+    ndarray, shape (k,)
+        The factor each column was multiplied by (real for a real ``y``).
     """
-    hi, lo = y.max(axis=0), y.min(axis=0)
-    big = np.where(hi >= -lo, hi, lo)
-    last = y[-1]
-    sign = np.where(np.abs(last) > 1e-9 * np.abs(big), np.sign(last), np.sign(big))
-    scale = sign / np.abs(big)
+    if not np.iscomplexobj(y):
+        hi, lo = y.max(axis=0), y.min(axis=0)
+        big = np.where(hi >= -lo, hi, lo)
+        last = y[-1]
+        sign = np.where(np.abs(last) > 1e-9 * np.abs(big), np.sign(last), np.sign(big))
+        scale = sign / np.abs(big)
+        y *= scale[None, :]
+        return scale
+    cols = np.arange(y.shape[1])
+    mag = np.abs(y)
+    at = mag.argmax(axis=0)
+    big = mag[at, cols]
+    phase = big / y[at, cols]  # the largest entry real and positive
+    last = (phase * y[-1]).real
+    sign = np.where(np.abs(last) > 1e-9 * big, np.sign(last), 1.0)
+    scale = phase * sign / big
     y *= scale[None, :]
+    y[at, cols] = y[at, cols].real
     return scale
 
 
@@ -1331,7 +1365,7 @@ def _modes_from(vehicle: Vehicle, omega, y, slope) -> Modes:
         u = np.concatenate([yt, st])
         u -= R @ (W.T @ u)
         yt, st = u[: yt.shape[0]], u[yt.shape[0] :]
-    st *= _normalise_columns(yt)[None, :]  # max |y| = 1 again, slopes alike
+    st *= normalise_columns(yt)[None, :]  # max |y| = 1 again, slopes alike
     F = yt * sc.m[:, None] * (om**2)[None, :]
     C = None  # the inertia couples of the sections' rotations (slope = psi)
     if sc.vehicle.pitch_inertia is not None:

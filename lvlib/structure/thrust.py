@@ -16,11 +16,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .._numerics import REAL_TOL
+from .._numerics import is_real
 from ..model import Vehicle
 from ..model.limit import continuous
 from .beam import string_stiffness
 from .influence import influence_coefficients
+from .modes import free_free_modes, normalise_columns
 
 __all__ = ["BeamMatrices", "ModesUnderThrust", "modes_under_thrust"]
 
@@ -39,14 +40,20 @@ class ModesUnderThrust:
         vehicle's continuous limit extrapolates the real and imaginary parts
         separately.
     deflection : ndarray, shape (n, p)
-        Mode shapes z at the stations, max |z| = 1 [m] (complex where omega
-        is, with the phase that makes the largest entry real and positive).
+        Mode shapes z at the stations, max |z| = 1 [m], with the sign rule
+        of :func:`lvlib.free_free_modes`: the forward end (station p-1)
+        positive, or the largest entry where the forward end is zero to
+        round-off (:func:`lvlib.structure.modes.normalise_columns`).  Complex
+        where omega is: turned so that its largest entry is real, with the
+        sign that makes the forward end's real part positive (for a real
+        shape, the rule above).
     thrust : float
         Thrust [N].
     error_estimate : dict or None
         For a distributed vehicle's continuous limit: ``omega_rad_s`` (absolute
         errors), ``observed_order``, ``n_stations``, ``rtol``, ``converged``;
-        None for a lumped vehicle.
+        None for a lumped vehicle.  At zero thrust, that of
+        :func:`lvlib.free_free_modes`.
     x : ndarray, shape (p,), or None
         The stations of ``deflection`` [m] (for a distributed vehicle, those
         of the finest mesh solved).
@@ -120,7 +127,9 @@ def modes_under_thrust(
         The vehicle (q = 0: no aerodynamic load, no drag).
     thrust : float
         Thrust at the tail along the tail's axis [N] (compression of the body
-        from the axial inertia; 0 gives :func:`lvlib.free_free_modes`).
+        from the axial inertia).  At exactly 0 the result is that of
+        :func:`lvlib.free_free_modes` (its frequencies, shapes, slopes and
+        moments, its accuracy contract, AccuracyWarnings and error estimate).
     n_modes : int
         Number of elastic modes (<= p - 2).
     joints : bool
@@ -137,7 +146,13 @@ def modes_under_thrust(
     -------
     ModesUnderThrust
         Frequencies [rad/s] (complex where modes have coalesced; a warning
-        says so) and mode shapes at the stations.
+        says so) and mode shapes at the stations, normalised as those of
+        :func:`lvlib.free_free_modes` (max |z| = 1, the forward end positive).
+
+    Warns
+    -----
+    AccuracyWarning
+        At zero thrust, where :func:`lvlib.free_free_modes` warns.
 
     Notes
     -----
@@ -151,12 +166,23 @@ def modes_under_thrust(
     matrix reference posed the same way (tests/unit/test_timoshenko.py);
     the other readings (V normal to the undeformed axis, a thrust along the
     centreline's slope) differ at O(T / kGA).
+
+    Under thrust the problem is a dense nonsymmetric eigenproblem,
+    eig(A^-1 B), without an error estimate.  At zero thrust it is the
+    symmetric free-free problem, which :func:`lvlib.free_free_modes` solves
+    with its error estimates and fallbacks: the dense nonsymmetric solve
+    loses more there (measured: 6.3e-8 relative in the fifth frequency of
+    ram3 with one station 1e8 times heavier, where free_free_modes is right
+    to 1e-14 against a 60-digit solution), so zero thrust is delegated.
     """
-    mod = BeamMatrices(vehicle, joints=joints)
-    p, x, m = mod.p, mod.x, mod.m
+    T = float(thrust)
+    p = vehicle.n_stations
     if not 1 <= n_modes <= p - 2:
         raise ValueError(f"n_modes must be in 1 ... {p - 2} (got {n_modes})")
-    T = float(thrust)
+    if T == 0.0:
+        return _free_free(vehicle, n_modes, joints)
+    mod = BeamMatrices(vehicle, joints=joints)
+    x, m = mod.x, mod.m
     K = mod.string(T * m / mod.M)
     # stations with a pitch inertia J: their inertia couples C = omega^2 J psi
     # are unknowns too (the rows C - J b = omega^2 J (D^T G + E C) on them,
@@ -188,7 +214,8 @@ def modes_under_thrust(
     order = np.argsort(-np.abs(mu))[:n_modes]
     mu, vec = mu[order], vec[:, order]
     om2 = 1.0 / mu
-    if np.any(np.abs(om2.imag) > REAL_TOL * np.abs(om2)) or np.any(om2.real <= 0):
+    real = is_real(om2)  # a round-off imaginary part of omega^2 is not flutter
+    if not real.all() or np.any(om2.real <= 0):
         warnings.warn(
             f"{vehicle.name}: under a thrust of {T:g} N some of the first "
             f"{n_modes} modes are not real oscillations (complex or negative "
@@ -196,9 +223,8 @@ def modes_under_thrust(
             stacklevel=3,
         )
         om2 = om2.astype(complex)
-        # a real omega^2 (round-off imaginary part) is real: its root is real,
-        # or + i b for omega^2 < 0 (not a sign that round-off picks)
-        real = np.abs(om2.imag) <= REAL_TOL * np.abs(om2)
+        # a real omega^2 is real: its root is real, or + i b for omega^2 < 0
+        # (not a sign that round-off picks)
         om2[real] = om2[real].real
         omega = np.sqrt(om2)
     else:
@@ -234,13 +260,10 @@ def modes_under_thrust(
     z = z0[None, :] + x[:, None] * theta0[None, :] + zg
     slope = theta0[None, :] + rg
     moment = _moments(x, G, Cfull if q else None)
-    scale = 1.0 / np.abs(z).max(axis=0)
-    if np.iscomplexobj(z):  # a complex shape's phase: its largest entry real > 0
-        at = (np.abs(z).argmax(axis=0), np.arange(z.shape[1]))
-        scale = scale * np.abs(z[at]) / z[at]
-    z, slope, moment = (a * scale[None, :] for a in (z, slope, moment))
-    if np.iscomplexobj(z):
-        z[at] = z[at].real  # exactly real (no round-off imaginary part)
+    # the free-free modes' sign rule (max |z| = 1, forward end positive; a
+    # complex shape's phase makes that entry real and positive)
+    scale = normalise_columns(z)
+    slope, moment = (a * scale[None, :] for a in (slope, moment))
     return ModesUnderThrust(
         omega=omega,
         deflection=z.T,
@@ -248,6 +271,24 @@ def modes_under_thrust(
         x=mod.vehicle.x.copy(),
         slope=slope.T,
         moment=moment.T,
+    )
+
+
+def _free_free(vehicle: Vehicle, n_modes: int, joints: bool) -> ModesUnderThrust:
+    """The modes at zero thrust: :func:`lvlib.free_free_modes` of the lumped
+    vehicle (without its joints for ``joints=False``), with its warnings."""
+    if not joints and vehicle.joint_x.size:
+        vehicle = replace(
+            vehicle, joint_x=np.zeros(0), joint_kappa=np.zeros(0), joint_labels=None
+        )
+    md = free_free_modes(vehicle, n_modes)
+    return ModesUnderThrust(
+        omega=np.array(md.omega),
+        deflection=np.array(md.deflection),
+        thrust=0.0,
+        x=np.array(md.x),
+        slope=np.array(md.slope),
+        moment=np.array(md.moment),
     )
 
 
