@@ -1,0 +1,315 @@
+r"""Modes under thrust at T = 0 are the free-free modes, with one sign rule
+(issue 16, rule 2: one free-free mode solver).
+
+At zero thrust the follower-force problem of :func:`lvlib.modes_under_thrust`
+is the free-free problem of :func:`lvlib.free_free_modes`: the same
+frequencies (to the contract's FREQUENCY_RTOL), shapes, slopes and moments
+(to SHAPE_RTOL of their largest value) and the same signs (max |y| = 1, the
+forward end positive).  Under thrust the shapes keep that sign rule.
+
+The heavy-mass variant (ram3 with station 5 a 1e8 times heavier) is checked
+against an independent answer: the same discrete model in 80-digit decimal
+arithmetic, sharing no code with lvlib.  The influence coefficients of the
+beam clamped at station 0 are
+
+    sigma_rn = beta(x_a) - (x_a + x_b) mu(x_a) + x_a x_b eta(x_a)
+               + sum_j kappa_j (x_r - c_j)(x_n - c_j) [x_r, x_n > c_j],
+
+a = min(r, n), b = max(r, n), with eta, mu, beta the integrals of 1, s, s^2
+over EI(s) from station 0.  On an interval [a, a + h] where EI is linear,
+EI = e_a + g t (t = s - a, g = (e_b - e_a) / h, L = ln(e_b / e_a)):
+
+    int t^0 / EI = L / g,
+    int t^1 / EI = [(e_b - e_a) - e_a L] / g^2,
+    int t^2 / EI = [(e_b^2 - e_a^2) / 2 - 2 e_a (e_b - e_a) + e_a^2 L] / g^3
+
+(substitute u = e_a + g t), and h^(j+1) / ((j+1) e_a) where g = 0.  The
+elastic eigenvalues lambda = 1 / omega^2 are those of the symmetric
+H = M^1/2 Pi sigma Pi^T M^1/2 (Pi = I - R (R^T M R)^-1 R^T M, R = [1, x -
+x_cg]) with z = M^1/2 y.  For a computed mode y, the Rayleigh quotient
+r = z^T H z / z^T z and the residual rho = ||H z - r z|| / ||z|| bound the
+eigenvalue (Kato-Temple: |lambda - r| <= rho^2 / delta, delta the gap to the
+rest of the spectrum) and the vector (Davis-Kahan: sin angle <= rho /
+delta, so each deflection is off by at most rho / delta ||z|| / sqrt(m_n));
+Sylvester's law of inertia (the signs of the pivots of the LDL^T of
+H - s I) confirms that no mode is missing below it.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import replace
+from decimal import Decimal, localcontext
+
+import numpy as np
+import pytest
+
+import lvlib
+from lvlib import Vehicle, free_free_modes, modes_under_thrust
+from lvlib._numerics import REAL_TOL, is_real
+from lvlib.accuracy import FREQUENCY_RTOL, SHAPE_RTOL
+from lvlib.report import thrust_modes_text
+from lvlib.structure import ModesUnderThrust
+from lvlib.structure.modes import normalise_columns
+
+# the data folders whose vehicles are lumped (the lift-free modes of their
+# stations); lar12004_sample and upper_stage are distributed
+LUMPED = ("ram3", "three_stage", "three_stage_timoshenko", "uniform_beam")
+HEAVY_STATION, HEAVY_FACTOR = 5, 1e8
+
+
+def load(name: str) -> Vehicle:
+    return lvlib.load_vehicle(lvlib.data_path(name))
+
+
+def heavy_ram3() -> Vehicle:
+    v = load("ram3")
+    m = v.mass.copy()
+    m[HEAVY_STATION] *= HEAVY_FACTOR
+    return replace(v, name="ram3 heavy", mass=m)
+
+
+VEHICLES = {name: (lambda name=name: load(name)) for name in LUMPED}
+VEHICLES["ram3 heavy"] = heavy_ram3
+
+
+def assert_same_modes(mt: ModesUnderThrust, md, k: int) -> None:
+    """Frequencies to FREQUENCY_RTOL, shapes, slopes and moments to
+    SHAPE_RTOL of each mode's largest value, with the same signs."""
+    assert np.isrealobj(mt.omega) and np.isrealobj(mt.deflection)
+    np.testing.assert_allclose(mt.omega, md.omega, rtol=FREQUENCY_RTOL, atol=0)
+    for got, want in (
+        (mt.deflection, md.deflection),
+        (mt.slope, md.slope),
+        (mt.moment, md.moment),
+    ):
+        assert got.shape == want.shape == (k, md.x.size)
+        err = np.abs(got - want).max(axis=1) / np.abs(want).max(axis=1)
+        assert (err <= SHAPE_RTOL).all(), err
+    np.testing.assert_array_equal(mt.x, md.x)
+
+
+@pytest.mark.parametrize("name", list(VEHICLES))
+def test_zero_thrust_gives_the_free_free_modes(name):
+    v = VEHICLES[name]()
+    k = 5
+    with warnings.catch_warnings(record=True) as w_ff:
+        warnings.simplefilter("always")
+        md = free_free_modes(v, k)
+    with warnings.catch_warnings(record=True) as w_mt:
+        warnings.simplefilter("always")
+        mt = modes_under_thrust(v, 0.0, k)
+    assert mt.thrust == 0.0 and mt.error_estimate is None
+    assert_same_modes(mt, md, k)
+    # the sign rule: max |y| = 1 and the forward end positive (none of these
+    # modes has a node at the nose)
+    np.testing.assert_allclose(np.abs(mt.deflection).max(axis=1), 1.0, rtol=1e-15)
+    assert (mt.deflection[:, -1] > 0).all()
+    # the same warnings (none here: these are within the contract)
+    assert [str(x.message) for x in w_mt] == [str(x.message) for x in w_ff] == []
+
+
+def test_zero_thrust_without_joints_is_the_vehicle_without_joints():
+    v = load("three_stage")
+    rigid = replace(v, joint_x=np.zeros(0), joint_kappa=np.zeros(0), joint_labels=None)
+    assert_same_modes(
+        modes_under_thrust(v, 0.0, 3, joints=False), free_free_modes(rigid, 3), 3
+    )
+
+
+def test_zero_thrust_continuous_limit_is_the_free_free_one():
+    """A distributed vehicle: the same continuous limit, error estimate
+    included (one solver on every mesh)."""
+    dv = load("lar12004_sample")
+    md = free_free_modes(dv, 2, rtol=1e-6)
+    mt = modes_under_thrust(dv, 0.0, 2, rtol=1e-6)
+    assert_same_modes(mt, md, 2)
+    assert mt.error_estimate["n_stations"] == md.error_estimate["n_stations"]
+    np.testing.assert_allclose(
+        mt.error_estimate["omega_rad_s"], md.error_estimate["omega_rad_s"], rtol=1e-12
+    )
+
+
+@pytest.mark.parametrize("name", LUMPED)
+def test_shapes_under_thrust_keep_the_sign_rule(name):
+    """Under thrust (real modes, well below any flutter load) the forward end
+    deflects positively, as at T = 0, and a small thrust moves each shape
+    by little (no sign flip between T = 0 and T > 0)."""
+    v = load(name)
+    T = 1e-3 * float(v.mass.sum()) * 9.81  # 1/1000 g of axial acceleration
+    mt, m0 = modes_under_thrust(v, T, 3), modes_under_thrust(v, 0.0, 3)
+    assert np.isrealobj(mt.deflection)
+    assert (mt.deflection[:, -1] > 0).all()
+    np.testing.assert_allclose(np.abs(mt.deflection).max(axis=1), 1.0, rtol=1e-15)
+    assert np.abs(mt.deflection - m0.deflection).max() < 1e-2
+
+
+def test_complex_shapes_reduce_to_the_real_rule():
+    """normalise_columns: a real shape stored as complex, or turned by any
+    phase, normalises to the real rule's answer; a complex shape gets its
+    largest entry real and positive... up to the sign that makes the forward
+    end's real part positive; max |y| = 1 throughout."""
+    rng = np.random.default_rng(16)
+    y = rng.standard_normal((9, 4))
+    y[-1, 3] = 1e-12 * np.abs(y[:, 3]).max()  # a node at the forward end
+    real = y.copy()
+    normalise_columns(real)
+    for phase in (1.0, -1.0, np.exp(0.7j), 1j):
+        c = y * phase
+        normalise_columns(c)
+        np.testing.assert_allclose(c, real, rtol=0, atol=1e-15)
+    assert (real[-1, :3] > 0).all() and real[np.abs(real[:, 3]).argmax(), 3] == 1.0
+    z = rng.standard_normal((9, 3)) + 1j * rng.standard_normal((9, 3))
+    s = normalise_columns(z)
+    np.testing.assert_allclose(np.abs(z).max(axis=0), 1.0, rtol=1e-15)
+    at = np.abs(z).argmax(axis=0)
+    assert (z[at, range(3)].imag == 0).all()
+    assert (z[-1].real > 0).all()
+    assert s.shape == (3,)
+
+
+def test_one_test_of_real_for_the_report():
+    """The report names a mode flutter (complex omega), divergence (omega
+    imaginary: is_real(1j omega)) or real with the solver's REAL_TOL."""
+    tiny = 0.1 * REAL_TOL
+    w = np.array([10.0 + 10 * tiny * 1j, 10 * tiny + 5j, 12.0 - 3j])
+    assert is_real(w).tolist() == [True, False, False]
+    assert is_real(1j * w).tolist() == [False, True, False]
+    z = np.ones((3, 4), complex)
+    mt = ModesUnderThrust(omega=w, deflection=z, thrust=1.0, slope=z, moment=z)
+    text = thrust_modes_text(load("uniform_beam"), mt).splitlines()
+    assert text[2].split() == ["1", "10.0000", "1.5915"]
+    assert "imaginary: +/- 5.0000 i" in text[3] and "complex: 12.0000" in text[4]
+    assert any("mode 2 has omega^2 < 0" in line for line in text)
+    assert any("modes 3 have coalesced" in line for line in text)
+
+
+# -- the heavy-mass variant against 80 digits ----------------------------
+
+
+def _decimal_h(v: Vehicle):
+    """H (nested lists of Decimal), sqrt(m) and m of the step or linear EI
+    vehicle, in the current decimal context (module docstring)."""
+    D = Decimal
+    x0 = D(float(v.x[0]))
+    x = [D(float(t)) - x0 for t in v.x]
+    m = [D(float(t)) for t in v.mass]
+    tx = [D(float(t)) - x0 for t in v.ei_x]
+    ei = [D(float(t)) for t in v.ei]
+    jc = [D(float(t)) - x0 for t in v.joint_x]
+    jk = [D(float(t)) for t in v.joint_kappa]
+    p = len(x)
+    grid = sorted(set(x) | {t for t in tx if 0 < t < x[-1]})
+    acc = [D(0)] * 3
+    at = {grid[0]: acc}
+    for a, b in zip(grid[:-1], grid[1:], strict=True):
+        h = b - a
+        if v.interpolation == "step":
+            e = ei[max(i for i, t in enumerate(tx) if t <= a)]
+            ea = eb = e
+        else:  # linear between rows k, k + 1 (extrapolated past the ends)
+            k = min(max(sum(1 for t in tx[1:-1] if t <= a), 0), len(tx) - 2)
+            t0, t1, e0, e1 = tx[k], tx[k + 1], ei[k], ei[k + 1]
+            ea = e0 + (e1 - e0) * (a - t0) / (t1 - t0)
+            eb = e0 + (e1 - e0) * (b - t0) / (t1 - t0)
+        g = (eb - ea) / h
+        if abs(eb - ea) <= D("1e-30") * ea:
+            j = [h / ea, h * h / 2 / ea, h**3 / 3 / ea]
+        else:
+            L = (eb / ea).ln()
+            j = [
+                L / g,
+                ((eb - ea) - ea * L) / g**2,
+                ((eb * eb - ea * ea) / 2 - 2 * ea * (eb - ea) + ea * ea * L) / g**3,
+            ]
+        # int s^i / EI over [a, b] with s = a + t
+        acc = [
+            acc[0] + j[0],
+            acc[1] + a * j[0] + j[1],
+            acc[2] + a * a * j[0] + 2 * a * j[1] + j[2],
+        ]
+        at[b] = acc
+    eta, mu, beta = ([at[t][i] for t in x] for i in range(3))
+
+    def sigma(r, n):
+        a, b = min(r, n), max(r, n)
+        s = beta[a] - (x[a] + x[b]) * mu[a] + x[a] * x[b] * eta[a]
+        for c, kap in zip(jc, jk, strict=True):
+            if x[r] > c and x[n] > c:
+                s += kap * (x[r] - c) * (x[n] - c)
+        return s
+
+    S = [[sigma(r, n) for n in range(p)] for r in range(p)]
+    M = sum(m)
+    xbar = sum(mi * xi for mi, xi in zip(m, x, strict=True)) / M
+    d = [xi - xbar for xi in x]
+    J = sum(mi * di * di for mi, di in zip(m, d, strict=True))
+    Pi = [
+        [(1 if r == n else 0) - m[n] / M - d[r] * m[n] * d[n] / J for n in range(p)]
+        for r in range(p)
+    ]
+    PS = [
+        [sum(Pi[r][i] * S[i][n] for i in range(p)) for n in range(p)] for r in range(p)
+    ]
+    sq = [mi.sqrt() for mi in m]
+    H = [
+        [sq[r] * sum(PS[r][i] * Pi[n][i] for i in range(p)) * sq[n] for n in range(p)]
+        for r in range(p)
+    ]
+    return H, sq, m
+
+
+def _above(H, s) -> int:
+    """How many eigenvalues of H exceed s: the positive pivots of the LDL^T
+    of H - s I (Sylvester's law of inertia)."""
+    p = len(H)
+    A = [[H[i][j] - (s if i == j else 0) for j in range(p)] for i in range(p)]
+    count = 0
+    for k in range(p):
+        piv = A[k][k]
+        count += piv > 0
+        for i in range(k + 1, p):
+            f = A[i][k] / piv
+            for j in range(k + 1, p):
+                A[i][j] -= f * A[k][j]
+    return count
+
+
+def test_heavy_station_zero_thrust_against_80_digits():
+    """ram3 with station 5 1e8 times heavier (the variant on which the dense
+    follower-force solve lost 6.3e-8 in frequency, unflagged, before zero
+    thrust was delegated): frequencies within FREQUENCY_RTOL and deflections
+    within SHAPE_RTOL of the 80-digit answer, bounds included, and no mode
+    missed."""
+    v = heavy_ram3()
+    k = 5
+    mt = modes_under_thrust(v, 0.0, k + 1)  # one more, for the gap of mode k
+    with localcontext() as ctx:
+        ctx.prec = 80
+        H, sq, m = _decimal_h(v)
+        p = len(H)
+        r, rho, znorm = [], [], []
+        for y in mt.deflection:
+            z = [Decimal(float(t)) * s for t, s in zip(y, sq, strict=True)]
+            zz = sum(t * t for t in z)
+            Hz = [sum(H[i][j] * z[j] for j in range(p)) for i in range(p)]
+            q = sum(a * b for a, b in zip(z, Hz, strict=True)) / zz
+            res = sum((a - q * b) ** 2 for a, b in zip(Hz, z, strict=True)) / zz
+            r.append(q)
+            rho.append(res.sqrt())
+            znorm.append(zz.sqrt())
+        lam = np.array([float(t) for t in r])
+        res = np.array([float(t) for t in rho])
+        for i in range(k):
+            gap = min(lam[i - 1] - lam[i] if i else np.inf, lam[i] - lam[i + 1])
+            gap -= res[i] + res[i + 1]  # to the true neighbouring eigenvalues
+            assert gap > 0
+            bound = res[i] ** 2 / gap / lam[i]  # relative, on lambda
+            assert bound < 1e-3 * FREQUENCY_RTOL  # the reference is far finer
+            omega = 1.0 / np.sqrt(lam[i])
+            assert abs(mt.omega[i] / omega - 1.0) <= FREQUENCY_RTOL
+            # deflection error bound at each station, relative to max |y| = 1
+            dy = 2 * res[i] / gap * float(znorm[i]) / np.array([float(t) for t in sq])
+            assert dy.max() <= SHAPE_RTOL
+            # exactly i + 1 eigenvalues above lambda_i (1 - 1e-6): none missed
+            assert _above(H, r[i] * (1 - Decimal("1e-6"))) == i + 1
