@@ -210,9 +210,20 @@ def modes_under_thrust(
         B[c, :p] = J[:, None] * D.T
         B[c, c] = J[:, None] * E
         A[ib, c] = 1.0
+    # solved in the mass-weighted unknowns G / sqrt(m) (C / sqrt(J)), the rows
+    # divided alike (a diagonal similarity, which leaves the eigenvalues be):
+    # the loads G = omega^2 m z span the stations' mass contrast, and eig's
+    # error, eps times the largest, swamped the light stations' loads (ram3
+    # with one station 1e8 times heavier: 6.3e-8 in frequency, 5.6e-6 at
+    # 1e10, 5.6e-4 at 1e12); weighted, m sigma becomes the symmetric
+    # M^1/2 sigma M^1/2 of the free-free modes and the error stays below
+    # 1e-13 up to 1e12 (tests/unit/test_thrust_t0.py)
+    w = np.concatenate([np.sqrt(m), np.sqrt(J), [1.0, 1.0]])
+    A = A / w[:, None] * w[None, :]
+    B = B / w[:, None] * w[None, :]
     mu, vec = np.linalg.eig(np.linalg.solve(A, B))  # mu = 1 / omega^2
     order = np.argsort(-np.abs(mu))[:n_modes]
-    mu, vec = mu[order], vec[:, order]
+    mu, vec = mu[order], vec[:, order] * w[:, None]
     om2 = 1.0 / mu
     real = is_real(om2)  # a round-off imaginary part of omega^2 is not flutter
     if not real.all() or np.any(om2.real <= 0):

@@ -144,6 +144,24 @@ def test_shapes_under_thrust_keep_the_sign_rule(name):
     assert np.abs(mt.deflection - m0.deflection).max() < 1e-2
 
 
+@pytest.mark.parametrize("factor", [1.0, 1e4, 1e8, 1e10, 1e12])
+def test_small_thrust_tends_to_the_free_free_modes(factor):
+    """The dense follower-force solve (T != 0) tends to the free-free modes
+    as T -> 0, also with a station up to 1e12 times heavier than the rest.
+
+    At T = 1e-6 N the axial loads change omega^2 by about T / (M omega^2 L)
+    < 1e-12 (M = 2.4e3 kg, omega_1 = 43 rad/s, L = 12.6 m), so the modes must
+    agree with free_free_modes (right to 1e-14 on these vehicles against 60
+    digits) within the contract.  Solved in the loads G themselves, the
+    dense solve lost eps m_max / m_min: 6.3e-8 at 1e8, 5.6e-6 at 1e10,
+    5.6e-4 at 1e12, unflagged."""
+    v = load("ram3")
+    m = v.mass.copy()
+    m[HEAVY_STATION] *= factor
+    v = replace(v, mass=m)
+    assert_same_modes(modes_under_thrust(v, 1e-6, 5), free_free_modes(v, 5), 5)
+
+
 def test_complex_shapes_reduce_to_the_real_rule():
     """normalise_columns: a real shape stored as complex, or turned by any
     phase, normalises to the real rule's answer; a complex shape gets its
