@@ -168,12 +168,13 @@ def modes_under_thrust(
     centreline's slope) differ at O(T / kGA).
 
     Under thrust the problem is a dense nonsymmetric eigenproblem,
-    eig(A^-1 B), without an error estimate.  At zero thrust it is the
-    symmetric free-free problem, which :func:`lvlib.free_free_modes` solves
-    with its error estimates and fallbacks: the dense nonsymmetric solve
-    loses more there (measured: 6.3e-8 relative in the fifth frequency of
-    ram3 with one station 1e8 times heavier, where free_free_modes is right
-    to 1e-14 against a 60-digit solution), so zero thrust is delegated.
+    eig(A^-1 B) in the mass-weighted loads G / sqrt(m), without an error
+    estimate of its own; as T -> 0 it agrees with :func:`lvlib.free_free_modes`
+    to about 1e-13 on the data folders and with one ram3 station up to 1e12
+    times heavier (tests/unit/test_thrust_t0.py).  At zero thrust the problem
+    is the symmetric free-free one, and :func:`lvlib.free_free_modes` answers
+    it, with its accuracy contract, fallbacks and AccuracyWarnings (one
+    free-free solver).
     """
     T = float(thrust)
     p = vehicle.n_stations
