@@ -40,7 +40,7 @@ import numpy as np
 import scipy.sparse.linalg
 from scipy.linalg.lapack import dgeev
 
-from .._numerics import ARNOLDI_K, ARNOLDI_K_MAX, REAL_TOL, ZERO_TOL, roundoff
+from .._numerics import ARNOLDI_K, ARNOLDI_K_MAX, ZERO_TOL, is_real, roundoff
 from ..accuracy import STABILITY_RTOL
 from ..errors import AccuracyWarning
 
@@ -117,8 +117,7 @@ def real_nonzero(mu: np.ndarray, scale: np.ndarray | float) -> np.ndarray:
     """Which eigenvalues mu count as real and nonzero: |Im mu| <= REAL_TOL
     |mu| and |mu| > ZERO_TOL ``scale`` (the largest magnitude); stacked
     along the last axis when ``scale`` has a trailing axis of one."""
-    mag = np.abs(mu)
-    return (np.abs(mu.imag) <= REAL_TOL * mag) & (mag > ZERO_TOL * scale)
+    return is_real(mu) & (np.abs(mu) > ZERO_TOL * scale)
 
 
 def smallest_positive(t: np.ndarray) -> int | None:
