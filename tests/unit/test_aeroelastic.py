@@ -315,4 +315,6 @@ def test_cli_stability_edge_cases_give_one_line_or_a_finite_margin(capsys):
     assert main(["stability", ram3, "--q", "1e300"]) == 0
     out = capsys.readouterr().out
     line = next(s for s in out.splitlines() if "flexible static margin" in s)
-    assert "nan" not in line and np.isfinite(float(line.split()[-2]))
+    value = line.split("at q", 1)[1].split()[0]  # "<margin> m   (q >= q_div: ...)"
+    assert "nan" not in line and np.isfinite(float(value))
+    assert "past divergence" in line  # q = 1e300 Pa is far above q_div
