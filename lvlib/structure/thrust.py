@@ -18,7 +18,7 @@ import numpy as np
 
 from .._numerics import is_real
 from ..model import Vehicle
-from ..model.limit import continuous
+from ..model.limit import continuous, stations_for_modes
 from .beam import string_stiffness
 from .influence import influence_coefficients
 from .modes import free_free_modes, normalise_columns
@@ -114,7 +114,10 @@ class BeamMatrices:
 
 
 @continuous(
-    refined={"omega": "omega_rad_s"}, what="frequencies under thrust", base="fine"
+    refined={"omega": "omega_rad_s"},
+    what="frequencies under thrust",
+    base="fine",
+    min_stations=stations_for_modes,
 )
 def modes_under_thrust(
     vehicle: Vehicle, thrust: float, n_modes: int = 3, *, joints: bool = True

@@ -175,3 +175,21 @@ def test_sparse_method_with_its_own_eigensolver_agrees_with_the_dense(ram):
     sparse = lvlib.free_free_modes(ram, 3, method="sparse", eigensolver="auto")
     dense = lvlib.free_free_modes(ram, 3)
     assert sparse.omega == pytest.approx(dense.omega, rel=1e-8)
+
+
+def test_modes_under_thrust_refine_from_a_mesh_with_room_for_the_modes():
+    """The modes under thrust take the same first-mesh rule as the free-free
+    modes: 40 modes of the 25-row NASA deck (first refinement mesh 35
+    stations) needed n_stations before; now the refinement starts from a
+    mesh of at least 42, and the lowest frequency agrees with 3 modes' to
+    within the two error estimates."""
+    import warnings
+
+    nasa = lvlib.load_vehicle(lvlib.data_path("lar12004_sample"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", lvlib.AccuracyWarning)
+        many = lvlib.modes_under_thrust(nasa, 1e5, 40)
+        few = lvlib.modes_under_thrust(nasa, 1e5, 3)
+    assert many.omega.size == 40
+    tol = many.error_estimate["omega_rad_s"][0] + few.error_estimate["omega_rad_s"][0]
+    assert abs(many.omega[0] - few.omega[0]) <= 2 * tol + 1e-12 * few.omega[0]
