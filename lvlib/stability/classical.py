@@ -512,8 +512,10 @@ class ClassicalTrim:
             raise ValueError(self._overflow(c, "the flexible margin", q))
         est = roundoff(growth)
         if est > STABILITY_RTOL:
+            # a lumped mesh of a distributed vehicle has no stations.csv
+            where = self._where(c[0]) if self.vehicle.path else self.vehicle.name
             warnings.warn(
-                f"{self._where(c[0])}: the flexible margin at q = {q:g} Pa is "
+                f"{where}: the flexible margin at q = {q:g} Pa is "
                 + (
                     f"computed to about {est:.0e} relative only"
                     if growth <= ROUNDOFF_MEASURED

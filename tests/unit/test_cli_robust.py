@@ -417,9 +417,9 @@ def test_huge_header_error_is_short(tmp_path, capsys):
 def test_mutated_folder_through_the_cli(name, tmp_path_factory):
     """The loader's mutation test (test_loader_robust.py) run through main():
     for `modes --json` and `stability --json`, exit 0 with valid JSON and
-    finite numbers (and nothing on stderr), or exit 2 with exactly one line
-    on stderr.  (A local campaign of 900 mutations x 2 commands found no
-    other outcome.)"""
+    finite numbers (and on stderr nothing but one-line warnings), or exit 2
+    with exactly one line on stderr.  (A local campaign of 900 mutations x 2
+    commands found no other outcome.)"""
     import io
     from contextlib import redirect_stderr, redirect_stdout
 
@@ -440,7 +440,11 @@ def test_mutated_folder_through_the_cli(name, tmp_path_factory):
                     status = main([cmd, str(d), "--json"])
                 if status == 0:
                     json.loads(out.getvalue(), parse_constant=pytest.fail)
-                    assert err.getvalue() == ""
+                    # an accuracy shortfall is one warning line each (issue
+                    # 16, rule 4): a mutated vehicle far stiffer than its lift
+                    # says its round-off; nothing else reaches stderr
+                    for line in err.getvalue().splitlines():
+                        assert line.startswith("lvlib: warning: "), line
                 else:
                     assert status == 2 and out.getvalue() == ""
                     one_line(err.getvalue())
