@@ -1211,8 +1211,7 @@ def _check_resolved(mod: SparseBeam, t: _Terms, q: float) -> None:
     single segments, and q_div, the margin and the critical loads are
     artefacts of the mesh (on RAM III, 4.7e6 N: a thrust of 6.0e6 N gave
     q/q_div = 23, one of 6.2e6 N q/q_div = 0.013)."""
-    mu = mod.m / mod.M
-    pl = t.T * mu + q * (t.d - mu * t.d.sum())  # axial station loads
+    _, pl, _ = _loads(mod, t, q)  # the axial station loads
     P = np.cumsum(pl[::-1])[::-1][1:]  # compression of each segment
     worst = float(P.max(initial=0.0))
     if worst > mod.axial_resolution:
