@@ -104,6 +104,7 @@ from __future__ import annotations
 import gzip
 import io
 import math
+import re
 import tomllib
 import warnings
 import zipfile
@@ -118,6 +119,7 @@ import numpy as np
 
 from ..errors import VehicleDataError
 from ..model import DistributedVehicle
+from .tables import parse_number
 
 __all__ = [
     "Barrowman",
@@ -148,6 +150,8 @@ MAX_COMPONENTS = 5000
 SHELL_SLICES = 12
 #: Components shorter than this fraction of the rocket are point masses.
 POINT_FRACTION = 0.01
+#: An integer as the file may write it: ASCII digits and an optional sign.
+_INTEGER = re.compile(r"[+-]?[0-9]+")
 #: Grid quantum [m]: positions are snapped to it so that equal sums agree.
 _QUANTUM = 1e-9
 #: Gauss-Legendre nodes on [0, 1] for the shell integrals.
@@ -175,6 +179,34 @@ _UNSUPPORTED = {
     "parallelstage": "parallel (booster) stages",
     "boosterset": "parallel (booster) stages",
 }
+#: OpenRocket's motor-mount cluster configurations, as its files name them
+#: in ``<clusterconfiguration>``: the number of tubes, and whether one of them
+#: sits at the cluster's centre.  From OpenRocket's list of configurations
+#: (``ClusterConfiguration``), by the geometry each name stands for: a row
+#: of 1 to 4 tubes side by side ("single", "double", "3-row", "4-row"); a
+#: ring of N tubes round an empty centre ("N-ring"); a centre tube inside a
+#: ring of N, so N + 1 tubes ("N-star", N = 3 to 6); a 3 x 3 square grid
+#: (9 tubes, the middle one central); and a centre tube inside a ring of 8
+#: ("9-star", 9 tubes).  Every layout is symmetric about the cluster's centre,
+#: so the cluster's CG lies on the mount's axis.
+CLUSTER_TUBES: Mapping[str, tuple[int, bool]] = MappingProxyType(
+    {
+        "single": (1, True),
+        "double": (2, False),
+        "3-row": (3, True),
+        "4-row": (4, False),
+        "3-ring": (3, False),
+        "4-ring": (4, False),
+        "5-ring": (5, False),
+        "6-ring": (6, False),
+        "3-star": (4, True),
+        "4-star": (5, True),
+        "5-star": (6, True),
+        "6-star": (7, True),
+        "9-grid": (9, True),
+        "9-star": (9, True),
+    }
+)
 #: Components whose stiffness (E) or shear modulus (G) lvlib uses.
 _NEEDS_MODULI = ("nosecone", "bodytube", "transition", "tubecoupler", "innertube")
 
@@ -261,7 +293,7 @@ class _Node:
                     )
                 return auto
         try:
-            v = float(s)
+            v = parse_number(s)
         except ValueError:
             raise self.ctx.err(c.path, f"{_clip(raw)} is not a number") from None
         if not math.isfinite(v):
@@ -276,6 +308,9 @@ class _Node:
             return default
         raw = (c.el.text or "").strip()
         try:
+            # ASCII digits only: int() would take "1_0" and non-ASCII digits
+            if not _INTEGER.fullmatch(raw):
+                raise ValueError(raw)
             v = int(raw)
         except ValueError:
             raise self.ctx.err(c.path, f"{_clip(raw)} is not an integer") from None
@@ -643,6 +678,9 @@ class Motor:
         Path of the mount in the XML.
     stage : int
         Stage of the mount.
+    count : int
+        Motors of this kind side by side: one in each tube of a cluster
+        mount (OpenRocket puts the configuration's motor in every tube), else 1.
     """
 
     designation: str
@@ -652,6 +690,7 @@ class Motor:
     diameter: float
     mount: str
     stage: int
+    count: int = 1
 
 
 @dataclass(frozen=True)
@@ -888,8 +927,8 @@ class _Reader:
             raise self.ctx.err(c.path, f"material type {_clip(kind)} is not known")
         dens = c.el.get("density")
         try:
-            d = float(dens)
-        except (TypeError, ValueError):
+            d = parse_number(dens.strip())
+        except (AttributeError, ValueError):
             raise self.ctx.err(
                 c.path, f"material density {_clip(dens)} is not a number"
             ) from None
@@ -970,7 +1009,7 @@ class _Reader:
                 if c is not None:
                     s = (c.el.text or "").strip().lower().replace("auto", "").strip()
                     try:
-                        return float(s)
+                        return parse_number(s)
                     except ValueError:
                         pass
         return None
@@ -1024,6 +1063,10 @@ class _Reader:
             raw.thickness = max(raw.r_fore, raw.r_aft)
         if L <= 0:
             raise self.ctx.err(f"{n.path}/length", "must be > 0 (got 0)")
+        if L < _QUANTUM:
+            raise self.ctx.err(
+                f"{n.path}/length", f"must be at least {_QUANTUM:g} m (got {L:g})"
+            )
         raw.geom = {
             "length": L,
             "fore_radius": raw.r_fore,
@@ -1115,7 +1158,7 @@ class _Reader:
         method = c.el.get("method") or c.el.get("type") or "top"
         raw = (c.el.text or "").strip()
         try:
-            off = float(raw)
+            off = parse_number(raw)
         except ValueError:
             raise self.ctx.err(c.path, f"{_clip(raw)} is not a number") from None
         if not math.isfinite(off):
@@ -1170,14 +1213,19 @@ class _Reader:
             Ri = max(Ro - t, 0.0)
             clusters = 1
             if tag == "innertube":
-                cfg = (n.text("clusterconfiguration") or "single").lower()
-                clusters = {"single": 1, "double": 2}.get(cfg, 0)
-                if not clusters:
-                    digits = "".join(ch for ch in cfg.split("-")[0] if ch.isdigit())
-                    clusters = int(digits) if digits else 1
+                typed = n.text("clusterconfiguration") or "single"
+                if typed.lower() not in CLUSTER_TUBES:
+                    raise self.ctx.err(
+                        f"{n.path}/clusterconfiguration",
+                        f"{_clip(typed)} is not one of OpenRocket's cluster "
+                        f"configurations ({', '.join(CLUSTER_TUBES)})",
+                    )
+                clusters, centred = CLUSTER_TUBES[typed.lower()]
                 g["cluster"] = clusters
                 radial = n.number("radialposition", 0.0, required=False, minimum=None)
-                g["coaxial"] = clusters == 1 and radial == 0.0
+                # the cluster's tube on its own axis (single, 3-row, N-star,
+                # 9-grid) lies on the rocket's axis unless the mount is offset
+                g["coaxial"] = centred and radial == 0.0
             g.update(outer_radius=Ro, inner_radius=Ri, thickness=t)
             m = self.rho(raw) * math.pi * (Ro * Ro - Ri * Ri) * L * clusters
         elif tag in ("centeringring", "bulkhead"):
@@ -1263,8 +1311,13 @@ class _Reader:
             rows = []
             for p in fp.children("point"):
                 try:
-                    rows.append((float(p.el.get("x")), float(p.el.get("y"))))
-                except (TypeError, ValueError):
+                    rows.append(
+                        (
+                            parse_number(p.el.get("x", "").strip()),
+                            parse_number(p.el.get("y", "").strip()),
+                        )
+                    )
+                except ValueError:
                     raise self.ctx.err(p.path, "point needs numbers x and y") from None
             if len(rows) < 3 or not np.all(np.isfinite(rows)):
                 raise self.ctx.err(fp.path, "a free-form fin needs >= 3 finite points")
@@ -1634,8 +1687,11 @@ class OrkRocket:
     def motor_pieces(self, motor_mass: float, config_id: str | None = None) -> list:
         """Motor mass spread uniformly over the motors of a configuration.
 
-        Several motors share ``motor_mass`` in proportion to their volumes
-        (an assumption: the file gives no motor masses).
+        ``motor_mass`` [kg] is the mass of all the configuration's motors
+        (a cluster mount's motors included).  Several motors share it in
+        proportion to their volumes, a cluster mount's counted once per tube
+        (an assumption: the file gives no motor masses); a cluster's motors
+        sit side by side over one axial extent.
         """
         cfg = self.default_config if config_id is None else config_id
         ms = [m for m in self.motors if m.config_id == cfg] or list(self.motors)
@@ -1646,7 +1702,9 @@ class OrkRocket:
                     f"mass of {motor_mass:g} kg"
                 )
             return []
-        vols = np.array([m.diameter**2 * (m.x_aft - m.x_fore) for m in ms])
+        vols = np.array([m.count * m.diameter**2 * (m.x_aft - m.x_fore) for m in ms])
+        if not vols.sum() > 0:  # no diameters in the file: by length alone
+            vols = np.array([m.count * (m.x_aft - m.x_fore) for m in ms])
         out = []
         L = self.length
         for m, v in zip(ms, vols, strict=True):
@@ -1730,9 +1788,32 @@ def _tabulate(r: OrkRocket, extra_mass: Sequence = ()) -> OrkRocket:
             f"{r.source}: no stiffness between {bp[bad[0]]:.4g} and "
             f"{bp[bad[0] + 1]:.4g} m from the nose tip (no tube wall there)"
         )
+    _check_finite(r, x, {"mass per length": mu, "EI": rows((eif, eia)), "lift": c})
     return replace(
         r, x=x, mass_per_length=mu, ei=rows((eif, eia)), dcna_s_dx=c, diameter=d
     )
+
+
+def _check_finite(r: OrkRocket, x: np.ndarray, tables: dict) -> None:
+    """Every tabulated value finite, else one line naming the components there
+    (a size or density so large or small that double precision overflows)."""
+    for what, a in tables.items():
+        bad = np.flatnonzero(~np.isfinite(a))
+        if not bad.size:
+            continue
+        xb = float(x[bad[0]])
+        tol = 1e-9 * max(r.length, 1.0)
+        # the shortest first: the most specific component there
+        there = [
+            c.path
+            for c in sorted(r.components, key=lambda c: c.length)
+            if c.x_top - tol <= xb <= c.x_top + c.length + tol and c.kind != "stage"
+        ]
+        raise VehicleDataError(
+            f"{r.source}: the {what} at {xb:.4g} m from the nose tip is not a "
+            "finite number (a dimension, density or mass beyond double "
+            "precision?) in: " + (", ".join(there[:3]) or "no component")
+        )
 
 
 # -- simulations -------------------------------------------------------------------
@@ -1790,7 +1871,7 @@ def _branch(br: _Node, sim: str, cfg: str, ctx: _Ctx) -> FlightHistory:
         if len(parts) != len(names):
             raise ctx.err(p.path, f"{len(parts)} values for {len(names)} columns")
         try:
-            rows.append([float(v) for v in parts])
+            rows.append([parse_number(v.strip()) for v in parts])
         except ValueError:
             bad = next(v for v in parts if not _is_float(v))
             raise ctx.err(p.path, f"{_clip(bad)} is not a number") from None
@@ -1816,7 +1897,8 @@ def _branch(br: _Node, sim: str, cfg: str, ctx: _Ctx) -> FlightHistory:
     events = []
     for ev in br.children("event"):
         try:
-            events.append((ev.el.get("type", ""), float(ev.el.get("time", "nan"))))
+            t_ev = parse_number(ev.el.get("time", "nan").strip())
+            events.append((ev.el.get("type", ""), t_ev))
         except ValueError:
             raise ctx.err(ev.path, "event time is not a number") from None
     for a in named.values():
@@ -1836,7 +1918,7 @@ def _branch(br: _Node, sim: str, cfg: str, ctx: _Ctx) -> FlightHistory:
 
 def _is_float(v: str) -> bool:
     try:
-        float(v)
+        parse_number(v.strip())
     except ValueError:
         return False
     return True
@@ -1896,7 +1978,8 @@ def read_ork(
     body = [c for c in rd.comps if c.kind in _BODY]
     length = max(c.x_top + c.length for c in body)
     rocket_node = root.child("rocket")
-    dref = _reference(rocket_node, body)
+    dref = _reference(rocket_node, body, ctx)
+    _check_mass(comps, rd, ctx)
     ei_pieces, dia_pieces, joints, notes = _stiffness(
         rd, body, bonded_inner_tubes, joint_kappa
     )
@@ -1922,6 +2005,8 @@ def read_ork(
     motors = []
     for mount, m, overhang in rd.motors:
         L = m.number("length")
+        if L <= 0:
+            raise ctx.err(f"{m.path}/length", "must be > 0 (got 0)")
         d = m.number("diameter", 0.0, required=False)
         aft = mount.x_top + mount.length + overhang
         motors.append(
@@ -1933,6 +2018,7 @@ def read_ork(
                 d,
                 mount.node.path,
                 mount.stage,
+                int(mount.geom.get("cluster", 1)),
             )
         )
     default_cfg = ""
@@ -1986,15 +2072,41 @@ def read_ork(
     return _tabulate(rocket)
 
 
-def _reference(rocket: _Node | None, body: list) -> float:
+#: A custom reference diameter more than this factor from the body's largest
+#: diameter is refused as a slip (margins in calibers would be meaningless).
+REFERENCE_FACTOR = 1000.0
+
+
+def _reference(rocket: _Node | None, body: list, ctx: _Ctx) -> float:
+    """The reference diameter [m], checked > 0 and finite (one line if not)."""
     kind = (rocket.text("referencetype", "maximum") if rocket else "maximum").lower()
+    d_max = 2 * max(max(c.r_fore, c.r_aft) for c in body)
+    where = f"{rocket.path}/referencetype" if rocket else "openrocket"
     if kind == "custom":
-        return rocket.number("customreference")
+        d = rocket.number("customreference", minimum=None)
+        where = f"{rocket.path}/customreference"
+        if not d > 0:
+            raise ctx.err(where, f"must be > 0 (got {d:g})")
+        if d_max > 0 and not d_max / REFERENCE_FACTOR <= d <= d_max * REFERENCE_FACTOR:
+            raise ctx.err(
+                where,
+                f"{d:g} m is more than {REFERENCE_FACTOR:g} times away from the "
+                f"body's largest diameter ({d_max:g} m): a slip of units?",
+            )
+        return d
+    d = d_max
     if kind == "nosecone":
         for c in body:
             if c.kind == "nosecone":
-                return 2 * max(c.r_fore, c.r_aft)
-    return 2 * max(max(c.r_fore, c.r_aft) for c in body)
+                d = 2 * max(c.r_fore, c.r_aft)
+                break
+    if not d > 0:
+        raise ctx.err(
+            where,
+            f"the reference diameter ({kind}) is 0: the "
+            f"{'nose cone' if kind == 'nosecone' else 'body'} has no radius",
+        )
+    return d
 
 
 def _body_lift(c: _Raw) -> list:
@@ -2015,6 +2127,39 @@ def _body_lift(c: _Raw) -> list:
         g = 12.0 * (i1 - mid * i0) / h**3
         out.append((a, b, i0 / h - 0.5 * g * h, i0 / h + 0.5 * g * h))
     return out
+
+
+def _check_mass(comps: list, rd: _Reader, ctx: _Ctx) -> None:
+    """The design must have mass; if not, say which densities are 0."""
+    for oc, _ in comps:
+        if not math.isfinite(oc.mass):
+            raise ctx.err(
+                oc.path,
+                f"its mass is not a finite number ({oc.mass:g} kg: a dimension or "
+                "density beyond double precision?)",
+            )
+    total = sum(oc.mass for oc, _ in comps)
+    if not math.isfinite(total):
+        raise ctx.err(
+            "openrocket/rocket",
+            f"the total mass is not a finite number ({total:g} kg: a component's "
+            "mass or density beyond double precision?)",
+        )
+    if total > 0:
+        return
+    light = [
+        f"{oc.path} ({oc.material.name or 'unnamed'})"
+        for oc, _ in comps
+        if oc.material is not None and oc.material.density == 0
+    ]
+    why = (
+        f"the material density is 0 in {len(light)} of its components: "
+        + ", ".join(light[:3])
+        + (", ..." if len(light) > 3 else "")
+        if light
+        else "every component has mass 0"
+    )
+    raise ctx.err("openrocket/rocket", f"the design has no mass ({why})")
 
 
 def _finish(rd: _Reader) -> tuple[list, list]:

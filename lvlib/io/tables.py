@@ -14,6 +14,12 @@ device, dangling symbolic link, symbolic-link loop, or a symbolic link that
 leads outside the vehicle folder is an error naming the file (a FIFO is never
 opened for blocking reads).  Error messages quote values as typed in the file,
 cut to about 40 characters.
+
+A number is a plain decimal numeral of ASCII digits (:func:`parse_number`):
+an optional sign, digits with an optional decimal point (``2.5``, ``.004``,
+``0.``) and an optional exponent (``7.E7``, ``1e-3``).  Python's ``float``
+would also take digit-group underscores (``1_5`` for 15, perhaps a typo for
+1.5) and non-ASCII digits (full-width or Arabic-Indic digits); they are refused.
 """
 
 from __future__ import annotations
@@ -36,6 +42,38 @@ MAX_LINE = 100_000  # characters in one CSV line (below csv's own field limit)
 MAX_FIELD = 1_000  # characters in one CSV field (a label, a number)
 MAX_FILE = 256 * 2**20  # bytes in one vehicle file (p = 10^6 stations is ~50 MB)
 _LINE_BREAK = re.compile(r"\r\n|\r|\n")  # not str.splitlines: see the docstring
+# a plain decimal numeral, ASCII digits only ([0-9], not \d, which is Unicode)
+_DECIMAL = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+# the non-finite words float() reads; callers refuse or keep them as before
+_NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
+
+
+def parse_number(text: str) -> float:
+    """A number from a plain decimal numeral, strictly.
+
+    Parameters
+    ----------
+    text : str
+        The numeral, without surrounding blanks: ``[+-]digits[.digits]``
+        (or ``.digits``, or ``digits.``) and an optional exponent
+        ``(e|E)[+-]digits``, ASCII digits only.  The words ``nan``, ``inf``
+        and ``infinity`` (any case, with a sign) are read as ``float`` reads
+        them, so that each caller keeps its own rule for non-finite values.
+
+    Returns
+    -------
+    float
+        The value (dimensionless: the caller knows its unit).
+
+    Raises
+    ------
+    ValueError
+        For anything else: digit-group underscores, non-ASCII digits,
+        hexadecimal, decimal commas, blanks.
+    """
+    if _DECIMAL.fullmatch(text) or _NON_FINITE.fullmatch(text):
+        return float(text)
+    raise ValueError(f"not a plain decimal numeral: {text!r}")
 
 
 def os_reason(e: OSError) -> str:
@@ -235,7 +273,7 @@ def read_csv(path: Path, required: bool = True) -> dict[str, np.ndarray] | None:
         for i, row in enumerate(data):
             s = row[j].strip()
             try:
-                val = float(s)
+                val = parse_number(s)
             except ValueError:
                 raise VehicleDataError(
                     f"{path}, row {i + 1}, column {h}: {quote(s)} is not a number"
