@@ -48,8 +48,9 @@ tubes, nose cones and transitions (their wall), couplers and nose or
 transition shoulders (in parallel with the tube over their overlap: the
 coupler is assumed bonded or tightly fitted, the slip of the fit being lumped
 into the joint), and coaxial inner tubes when ``bonded_inner_tubes`` (the
-centering rings are assumed to bond them to the body; off-axis cluster tubes
-never count).  Fins, rings, bulkheads and the motor casing add no stiffness.
+centering rings are assumed to bond them to the body; of a cluster mount only
+its centre tube counts, where the layout has one, and off-axis tubes never
+do).  Fins, rings, bulkheads and the motor casing add no stiffness.
 E comes from ``materials.toml`` by the material's name; an unknown material
 of a component whose stiffness is used is an error naming the component, and
 ``materials=`` adds or overrides entries.
@@ -87,16 +88,26 @@ Slender-body theory: the body terms ignore Mach, as OpenRocket does.
 
 Limits, stated: trapezoidal, elliptical and free-form fin sets are read (tube
 fins, pods and parallel boosters are not: a clear error); fins on a
-transition use the radius at their root's leading edge; cluster motor mounts
-add mass, not stiffness; the motor mass is spread uniformly over the motor
-(the propellant's real burn-back is not in the file).
+transition use the radius at their root's leading edge; a cluster motor mount
+(one of OpenRocket's named layouts, :data:`CLUSTER_TUBES`; any other name is
+an error) adds the mass of all its tubes at the mount's axial place, and
+stiffness from its centre tube only; the motor mass is spread uniformly over
+the motor (the propellant's real burn-back is not in the file).
 
 Security and bounds: the file is read from its path only (nothing else is
 opened; the XML may not have a DTD, entities or external references, via
 :mod:`defusedxml`); its size, the decompressed size, the ZIP entry count, the
 element count and the nesting depth are capped (``MAX_*`` below); every error
 is one :class:`~lvlib.vehicle.VehicleDataError` line naming the file, the
-element (its path in the XML) and what is wrong.
+element (its path in the XML) and what is wrong.  Numbers are plain decimal
+numerals (:func:`lvlib.io.tables.parse_number`: no digit-group underscores,
+no non-ASCII digits).  What would otherwise reach the checks of
+:class:`~lvlib.model.DistributedVehicle` (whose messages name a vehicle
+folder's files) is checked here against the .ork: the reference diameter
+(> 0, and within :data:`REFERENCE_FACTOR` of the body's largest diameter when
+custom), a design with mass, finite masses and tabulated values, body and
+motor lengths, and the stored flight columns lvlib uses (magnitudes >= 0,
+bounded so that q = rho V^2 / 2 cannot overflow).
 """
 
 from __future__ import annotations
@@ -1834,6 +1845,20 @@ _COLUMNS = {
 }
 
 
+#: Bounds of the stored columns lvlib uses (NaN is "no value" and passes):
+#: magnitudes, so >= 0; and an overflow guard far beyond any flight, so that
+#: q = rho V^2 / 2 and Mach powers stay finite (Mach: OpenRocket's fin
+#: polynomials are evaluated at it; Mach 100 is four times re-entry speed).
+_FLIGHT_RULES = {
+    "velocity": (0.0, 1e100),
+    "mach": (0.0, 100.0),
+    "air_density": (0.0, 1e100),
+    "thrust": (0.0, 1e100),
+    "mass": (0.0, 1e100),
+    "motor_mass": (0.0, 1e100),
+}
+
+
 def _colkey(name: str) -> str:
     for z in ("\u200b", "\ufeff", "\u200c", "\u200d"):
         name = name.replace(z, "")
@@ -1865,8 +1890,9 @@ def _branch(br: _Node, sim: str, cfg: str, ctx: _Ctx) -> FlightHistory:
     keys = [_colkey(t) for t in names]
     if "time" not in keys:
         raise ctx.err(br.path, "the data branch has no Time column")
-    rows = []
+    rows, where = [], []
     for p in br.children("datapoint"):
+        where.append(p.path)
         parts = (p.el.text or "").split(",")
         if len(parts) != len(names):
             raise ctx.err(p.path, f"{len(parts)} values for {len(names)} columns")
@@ -1890,6 +1916,21 @@ def _branch(br: _Node, sim: str, cfg: str, ctx: _Ctx) -> FlightHistory:
             if a in bykey:
                 named[f] = bykey[a]
                 break
+    for f, a in named.items():
+        rule = _FLIGHT_RULES.get(f)
+        if rule is None:
+            continue
+        lo, hi = rule
+        with np.errstate(invalid="ignore"):
+            bad = np.flatnonzero(~np.isnan(a) & ((a < lo) | (a > hi)))
+        if bad.size:
+            i = int(bad[0])
+            col = names[keys.index(next(k for k in _COLUMNS[f] if k in bykey))]
+            raise ctx.err(
+                where[i],
+                f"column {col!r}: must be {'>= 0 and ' if lo == 0 else ''}"
+                f"<= {hi:g} (got {a[i]:g})",
+            )
     if "air_density" not in named and {"air pressure", "air temperature"} <= set(bykey):
         named["air_density"] = bykey["air pressure"] / (
             287.058 * bykey["air temperature"]
