@@ -2123,6 +2123,14 @@ def _reference(rocket: _Node | None, body: list, ctx: _Ctx) -> float:
     kind = (rocket.text("referencetype", "maximum") if rocket else "maximum").lower()
     d_max = 2 * max(max(c.r_fore, c.r_aft) for c in body)
     where = f"{rocket.path}/referencetype" if rocket else "openrocket"
+    if kind not in ("maximum", "nosecone", "custom"):
+        # OpenRocket's three reference types; anything else used to be read
+        # silently as "maximum"
+        raise ctx.err(
+            where,
+            f"{_clip(rocket.text('referencetype'))} is not a reference type "
+            "(maximum, nosecone or custom)",
+        )
     if kind == "custom":
         d = rocket.number("customreference", minimum=None)
         where = f"{rocket.path}/customreference"

@@ -387,3 +387,15 @@ def test_nan_in_stored_columns_is_still_no_value(tmp_path):
     )
     fl = read_ork(w.write_ork(tmp_path / "n.ork", xml)).flight(0)
     assert np.isnan(fl.thrust[3]) and fl.thrust[0] == 50.0
+
+
+def test_an_unknown_reference_type_is_refused(tmp_path):
+    """OpenRocket's reference types are maximum, nosecone and custom; a typo
+    used to be read silently as maximum."""
+    p = design(tmp_path, referencetype="maximun")
+    refused(p, "openrocket/rocket/referencetype: 'maximun' is not a reference type")
+
+
+@pytest.mark.parametrize(("kind", "d"), [("maximum", 2 * R), ("nosecone", 2 * R)])
+def test_reference_types_read(tmp_path, kind, d):
+    assert read_ork(design(tmp_path, referencetype=kind)).reference_diameter == d
