@@ -198,8 +198,12 @@ _UNSUPPORTED = {
 #: ring of N tubes round an empty centre ("N-ring"); a centre tube inside a
 #: ring of N, so N + 1 tubes ("N-star", N = 3 to 6); a 3 x 3 square grid
 #: (9 tubes, the middle one central); and a centre tube inside a ring of 8
-#: ("9-star", 9 tubes).  Every layout is symmetric about the cluster's centre,
-#: so the cluster's CG lies on the mount's axis.
+#: ("9-star", 9 tubes).  In every layout the tubes' centroid is the cluster's
+#: centre (rows and grids are symmetric, rings evenly spaced), so the
+#: cluster's CG lies on the mount's axis, at the tubes' common mid-length.
+#: The ring tubes' offsets add sum m r^2 / 2 to the pitch inertia, which the
+#: beam model leaves out as it does each tube's own cross-section (for a
+#: "3-star" of 38 mm tubes in a 1.3 m rocket, 8e-4 of its pitch inertia).
 CLUSTER_TUBES: Mapping[str, tuple[int, bool]] = MappingProxyType(
     {
         "single": (1, True),

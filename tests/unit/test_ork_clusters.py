@@ -11,7 +11,8 @@ count of each is written down here from the layout itself, not from lvlib:
 * a 3 x 3 square: "9-grid", 9 tubes; a centre tube inside a ring of 8:
   "9-star", 9 tubes.
 
-Every layout is symmetric about its centre, so the tubes' lateral offsets
+In every layout the tubes' centroid is the centre (rows and grids are
+symmetric, rings evenly spaced), so the tubes' lateral offsets
 cancel in the CG and, all the tubes being side by side over the same axial
 extent, the cluster's axial CG is one tube's: mid-length of the mount.
 
