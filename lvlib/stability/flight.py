@@ -456,7 +456,13 @@ class _Layout:
         return np.bincount(r, weights=w * v[c], minlength=self.p)
 
 
-def _assemble(beam: SparseBeam, t: _Terms, q: float, q_part: bool = False):
+def _assemble(
+    beam: SparseBeam,
+    t: _Terms,
+    q: float,
+    q_part: bool = False,
+    along: _Terms | None = None,
+):
     """What the trim pencil and the margin system share (one assembly).
 
     Returns the COO triplets of every row except the two closure columns,
@@ -468,30 +474,47 @@ def _assemble(beam: SparseBeam, t: _Terms, q: float, q_part: bool = False):
     stiffness): the parameter part of a pencil assembled as it is, not as the
     difference of two assemblies (which lost the drag's and the lift's digits
     to the thrust's: eps T / (q d) relative).
+
+    With ``along`` (a :class:`_Terms` holding a direction dT, dd, dC, ds of
+    the parameters at the same q; ``s`` None for ds = 0), the triplets are
+    those of the derivative of the shared rows along it, and the loads are
+    :func:`_loads`' along it.  Every entry of these rows is linear in (T, d,
+    C, s) jointly, or independent of them: the lift -q C z' and couple
+    -q s z' entries, and the string stiffness K(p) with p = T mu + q delta(d)
+    linear in (T, d); the identity, beam and equilibrium rows depend on
+    none.  So the derivative is the same linear forms evaluated at the
+    direction, assembled directly (no difference of two assemblies, whose
+    digits the larger of the two would take): -q dC z', -q ds z' and
+    K(dT mu + q delta(dd)).
     """
     p = beam.p
     lay = _Layout(beam, t.s is not None)
-    (acc0, acc1), pl, delta = _loads(beam, t, q)
-    K = beam.string(delta if q_part else pl).tocoo()
-    C = t.C
+    if along is not None:
+        (acc0, acc1), pl, delta = _loads(beam, t, q, along=along)
+        K = beam.string(pl).tocoo()
+        C, s, qq = along.C, along.s, q
+    else:
+        (acc0, acc1), pl, delta = _loads(beam, t, q)
+        K = beam.string(delta if q_part else pl).tocoo()
+        C, s, qq = t.C, t.s, 1.0 if q_part else q
+    part = q_part or along is not None
     st = np.arange(p)
     ar, ac, aw = lay.angle
-    qq = 1.0 if q_part else q
     rows = [ar, K.row]
     cols = [ac, lay.deflection[K.col]]
     vals = [-qq * C[ar] * aw, -K.data]
-    if not q_part:
+    if not part:
         rows, cols, vals = [st] + rows, [st] + cols, [np.ones(p)] + vals
     if lay.c is not None:
-        s = t.s
-        rows.append(p + ar)
-        cols.append(ac)
-        vals.append(-qq * s[ar] * aw)
-        if not q_part:
+        if s is not None:
+            rows.append(p + ar)
+            cols.append(ac)
+            vals.append(-qq * s[ar] * aw)
+        if not part:
             rows.append(p + st)
             cols.append(p + st)
             vals.append(np.ones(p))
-    if q_part:
+    if part:
         trip = (np.concatenate(rows), np.concatenate(cols), np.concatenate(vals))
         return trip, lay, (acc0, acc1), pl, delta
     br, bc, bv = beam.relations(lay.beam, 0, lay.c)
@@ -511,30 +534,41 @@ def _assemble(beam: SparseBeam, t: _Terms, q: float, q_part: bool = False):
     return trip, lay, (acc0, acc1), pl, delta
 
 
-def _loads(beam: SparseBeam, t: _Terms, q: float):
+def _loads(beam: SparseBeam, t: _Terms, q: float, along: _Terms | None = None):
     """The load rows' normal-acceleration column as its constant and q parts
     (inertia m, the crossflow's lift and the axial loads' transverse
     component, moved to the left), the axial station loads p_n and the
-    relative drag delta (:func:`_assemble`)."""
+    relative drag delta (:func:`_assemble`).
+
+    With ``along`` (a direction of (T, d, C, s), :func:`_assemble`): their
+    derivatives along it.  Each is linear in (T, d, C, s) but for the
+    inertia m, which depends on none of them: p_n = T mu + q delta (d
+    p_n = dT mu + q delta(dd)), the crossflow's lift C cf, the pull-up's drag
+    d cf, LAR-12004's -lambda x_cg (T mu + q delta) and the couple's s cf.
+    So the derivative is the same forms at the direction, m left out; the
+    layout (whether there are couple rows) is ``t``'s.
+    """
     p, m = beam.p, beam.m
+    u = t if along is None else along
     mu = m / beam.M
-    delta = t.d - mu * t.d.sum()
-    pl = t.T * mu + q * delta  # axial station loads p_n
+    delta = u.d - mu * u.d.sum()
+    pl = u.T * mu + q * delta  # axial station loads p_n
     cf = t.lam * beam.dx  # crossflow per unit a'
     n_load = p if t.s is None else 2 * p
     # the normal-acceleration column, acc0 + q acc1: inertia, the crossflow's
     # lift, and the transverse component of the axial loads in the pull-up
     # (module docstring, "Where the axial loads point"), moved to the left
     acc0, acc1 = np.zeros(n_load), np.zeros(n_load)
-    acc0[:p] = m
-    acc1[:p] = t.C * cf
+    if along is None:
+        acc0[:p] = m
+    acc1[:p] = u.C * cf
     if t.model == "pull-up":  # drag along each station's relative wind
-        acc1[:p] += t.d * cf
+        acc1[:p] += u.d * cf
     elif t.model == "lar12004":  # every axial load along the tail's velocity
-        acc0[:p] -= t.lam * beam.x_cg * t.T * mu
+        acc0[:p] -= t.lam * beam.x_cg * u.T * mu
         acc1[:p] -= t.lam * beam.x_cg * delta
-    if t.s is not None:
-        acc1[p:] = t.s * cf
+    if t.s is not None and u.s is not None:
+        acc1[p:] = u.s * cf
     return (acc0, acc1), pl, delta
 
 
@@ -562,9 +596,7 @@ def _pencil(beam: SparseBeam, t: _Terms, q: float) -> scipy.sparse.csc_array:
     """
     trip, lay, (acc0, acc1), _, delta = _assemble(beam, t, q)
     p = beam.p
-    beta = 1.0 - (t.lam * beam.x_cg * t.T / beam.M if t.model == "lar12004" else 0.0)
-    k = t.T / (beam.M * beta)
-    psi = k * acc1
+    psi = _rigid_k(beam, t) * acc1
     psi[:p] -= t.C + delta
     if t.s is not None:
         psi[p:] -= t.s
@@ -578,6 +610,50 @@ def _pencil_parts(beam: SparseBeam, t: _Terms):
     N0 = _pencil(beam, t, 0.0)
     trip, lay, (_, acc1), _, _ = _assemble(beam, t, 1.0, q_part=True)
     return N0, _matrix(trip, lay, (np.zeros_like(acc1), acc1))
+
+
+def _rigid_k(beam: SparseBeam, t: _Terms) -> float:
+    """k = T / (M beta) of the rigid root (:func:`_pencil`)."""
+    beta = 1.0 - (t.lam * beam.x_cg * t.T / beam.M if t.model == "lar12004" else 0.0)
+    return t.T / (beam.M * beta)
+
+
+def _pencil_part(
+    beam: SparseBeam, t: _Terms, q: float, along: _Terms
+) -> scipy.sparse.csc_array:
+    r"""The derivative of :func:`_pencil`'s N(q) at ``t`` along a direction
+    ``along`` of the parameters (dT, dd, dC, ds; :func:`_assemble`), at the
+    same q, assembled directly.
+
+    The shared rows are linear in (T, d, C, s) (:func:`_assemble` with
+    ``along``); so is the a' column acc0 + q acc1 (:func:`_loads`), whose
+    part is d acc0 + q d acc1.  The psi column is
+    :math:`k\,\mathrm{acc}_1 - (C + \delta) - s` (the couple rows: k times
+    their acc1, less s) with k = T / (M beta): along :math:`t + \epsilon
+    u` it is :math:`(k + \epsilon\,dk)(\mathrm{acc}_1 + \epsilon\,
+    d\mathrm{acc}_1) - \ldots`, so its first derivative is :math:`dk\,
+    \mathrm{acc}_1 + k\,d\mathrm{acc}_1 - (dC + \delta(dd)) - ds` and the
+    second-order term :math:`\epsilon^2 dk\,d\mathrm{acc}_1`.  N is affine
+    along the direction where that term vanishes: dk = 0 (the lift, K1) or
+    d acc1 = 0 (the thrust alone); a direction with both (the axial loads
+    scaled together with the crossflow and the pull-up's drag) is refused
+    (:func:`_in_axial`).  dk = dT / M needs beta = 1: LAR-12004's beta
+    depends on T, so a direction with dT != 0 in that reading is
+    :func:`_fixed_q_part`'s (refused here too).
+    """
+    if t.model == "lar12004" and along.T != 0:
+        raise ValueError("the (psi, a') pencil is not affine in LAR-12004's T")
+    trip, lay, (da0, da1), _, _ = _assemble(beam, t, q, along=along)
+    (_, acc1), _, _ = _loads(beam, t, q)
+    p = beam.p
+    k, dk = _rigid_k(beam, t), along.T / beam.M
+    if dk != 0 and da1.any():
+        raise ValueError("the (psi, a') pencil is not affine along this direction")
+    psi = dk * acc1 + k * da1
+    psi[:p] -= along.C + (along.d - beam.m / beam.M * along.d.sum())
+    if t.s is not None and along.s is not None:
+        psi[p:] -= along.s
+    return _matrix(trip, lay, (psi, da0 + q * da1))
 
 
 def _fixed_q(beam: SparseBeam, t: _Terms, q: float) -> scipy.sparse.csc_array:
@@ -599,14 +675,61 @@ def _fixed_q(beam: SparseBeam, t: _Terms, q: float) -> scipy.sparse.csc_array:
     return _matrix(trip, lay, (theta, acc0 + q * acc1))
 
 
+def _fixed_q_part(
+    beam: SparseBeam, t: _Terms, q: float, along: _Terms
+) -> scipy.sparse.csc_array:
+    """The derivative of :func:`_fixed_q`'s N at ``t`` along ``along``
+    (:func:`_pencil_part`), assembled directly: N is affine in (T, d, C, s)
+    in this form, its theta_0 column -(q C + p) (-q s on the couple rows)
+    and a_z column acc0 + q acc1 linear in them (:func:`_loads`), so the
+    part is -(q dC + dp), -q ds and d acc0 + q d acc1, with the shared rows'
+    (:func:`_assemble` with ``along``)."""
+    trip, lay, (da0, da1), dpl, _ = _assemble(beam, t, q, along=along)
+    p = beam.p
+    theta = np.zeros(lay.beam)
+    theta[:p] = -(q * along.C + dpl)
+    if t.s is not None and along.s is not None:
+        theta[p:] = -q * along.s
+    return _matrix(trip, lay, (theta, da0 + q * da1))
+
+
 def _in_thrust(t: _Terms):
-    """The form of N that is affine in the thrust: the (psi, a') form of
-    :func:`_pencil`, whose rigid-root substitution is exact at every thrust
-    and keeps the problem well conditioned when T is large against q (the
-    theta_0 and a_z columns are then parallel to 1e-7); for LAR-12004's
-    reading, whose k = T / (M beta(T)) is not affine in T, :func:`_fixed_q`,
+    """The form of N that is affine in the thrust, and its parameter part:
+    the (psi, a') form of :func:`_pencil` (:func:`_pencil_part`), whose
+    rigid-root substitution is exact at every thrust and keeps the problem
+    well conditioned when T is large against q (the theta_0 and a_z columns
+    are then parallel to 1e-7); for LAR-12004's reading, whose k = T / (M
+    beta(T)) is not affine in T, :func:`_fixed_q` (:func:`_fixed_q_part`),
     searched only as far as :func:`_thrust_reach` allows."""
-    return _fixed_q if t.model == "lar12004" else _pencil
+    if t.model == "lar12004":
+        return _fixed_q, _fixed_q_part
+    return _pencil, _pencil_part
+
+
+def _in_axial(t: _Terms):
+    """The form of N that is affine in the scale k of every axial load (T
+    and d together), and its parameter part: :func:`_in_thrust`'s, but for
+    the pull-up's reading with the crossflow, the drag and the thrust on,
+    where the (psi, a') form's psi column k_rig acc1 = (k T / M)(C + k d)
+    lambda (x - x_cg) is quadratic in k (:func:`_axial_pencil`): there
+    :func:`_fixed_q`, searched as far as :func:`_thrust_reach` allows."""
+    if t.model == "pull-up" and t.lam != 0 and t.T != 0 and t.d.any():
+        return _fixed_q, _fixed_q_part
+    return _in_thrust(t)
+
+
+def _direction(
+    t: _Terms, T: float = 0.0, d: np.ndarray | None = None, C: np.ndarray | None = None
+) -> _Terms:
+    """A direction (dT, dd, dC; ds = 0) of the parameters of ``t``, for the
+    parameter parts (:func:`_assemble` with ``along``)."""
+    return replace(
+        t,
+        T=float(T),
+        d=np.zeros_like(t.d) if d is None else d,
+        C=np.zeros_like(t.C) if C is None else C,
+        s=None,
+    )
 
 
 def _scalings(S) -> tuple[np.ndarray, np.ndarray]:
@@ -1252,15 +1375,21 @@ def _refusals(v: Vehicle):
 
 
 def _lift_multiplier_div(mod, t: _Terms, q: float, c_in) -> float | None:
-    """K1 on the lift c_in at which N(q) is singular: the real root nearest 1.
+    r"""K1 on the lift c_in at which N(q) is singular: the real root nearest 1.
 
     K1 multiplies the lift only, not the couple s (s = D D' c / 4 uses c
-    without K1, as the distributed format does).
+    without K1, as the distributed format does).  N(K1) = A + (K1 - 1) B
+    with A = N(q) at K1 = 1 and B = d N / d K1, the lift C + (K1 - 1) c_in
+    differentiated, assembled directly (:func:`_pencil_part` along dC =
+    c_in): the lift entries -q c_in z' of the load rows, the a' column's
+    crossflow lift q c_in lambda (x - x_cg) and the psi column's
+    k c_in lambda (x - x_cg) - c_in (k = T / (M beta) does not depend on
+    the lift).  N is affine in K1 (no second-order term: dk = 0).  The
+    difference N(q) - N(q; C - c_in) had lost eps (C + d) / c_in of each
+    entry of B where c_in is a small share of the lift.
     """
-    out = replace(t, C=t.C - c_in)
     A = _pencil(mod, t, q)  # K1 = 1
-    B = A - _pencil(mod, out, q)  # d N / d K1
-    # N(K1) = A + (K1 - 1) B
+    B = _pencil_part(mod, t, q, _direction(t, C=np.asarray(c_in, dtype=float)))
     r = _roots(
         A,
         B,
@@ -1284,25 +1413,41 @@ def _nearest_nontrivial(r: np.ndarray) -> int | None:
 
 
 def _critical_thrust(mod, t: _Terms, q: float) -> Root:
-    """The smallest thrust > 0 that diverges at q, among the thrusts the
+    r"""The smallest thrust > 0 that diverges at q, among the thrusts the
     lumped model resolves (below ``mod.axial_resolution``, the Euler load of
     its weakest segment; a root above it is a shape of one segment, which
-    grows as 1/h^2 with the mesh: a lumping artefact, not the vehicle's)."""
-    form = _in_thrust(t)
-    A = form(mod, replace(t, T=0.0), q)
-    B = form(mod, replace(t, T=1.0), q) - A
-    limit = _thrust_reach(mod, t, q)
+    grows as 1/h^2 with the mesh: a lumping artefact, not the vehicle's).
+
+    N(T) = A + T B with A = N at T = 0 and B = d N / d T assembled directly
+    (:func:`_in_thrust`'s form and part, along dT = 1): the string stiffness
+    K(mu) of the axial loads' thrust share p_n = T mu_n (:func:`_loads`); in
+    the (psi, a') form the psi column's acc1 / M (k = T / M: the crossflow's
+    lift and the pull-up's drag, per unit T; the a' column does not depend
+    on T), in LAR-12004's (theta_0, a_z) form the theta_0 column's -mu and
+    the a_z column's -lambda x_cg mu.  Forming B as N(T = 1) - N(T = 0) had
+    subtracted the drag's string stiffness q delta from itself plus the
+    thrust's mu, losing eps q d / (1 N) of the latter (the critical thrust
+    of the NASA deck moved by 5e-9 under a 1e-14 change of its masses at
+    4,000 stations).
+    """
+    form, part = _in_thrust(t)
+    t0 = replace(t, T=0.0)
+    A = form(mod, t0, q)
+    B = part(mod, t0, q, _direction(t, T=1.0))
+    limit = _thrust_reach(mod, t, q, form)
     return _roots(A, B, below(limit), limit, False)
 
 
-def _thrust_reach(mod, t: _Terms, q: float) -> float:
+def _thrust_reach(mod, t: _Terms, q: float, form=None) -> float:
     """The largest compression [N] the fixed-q problems are searched to: what
-    the mesh resolves, and for LAR-12004's reading (solved in theta_0, a_z)
-    also 1e8 q sum C, beyond which its two closure columns agree to eight
-    digits and the roots lose them (the other readings remove that
-    near-dependence exactly)."""
+    the mesh resolves, and for a pencil solved in (theta_0, a_z)
+    (:func:`_fixed_q`: LAR-12004's reading, and the axial scale with the
+    pull-up's crossflow and drag, :func:`_in_axial`; ``form`` None:
+    :func:`_in_thrust`'s) also 1e8 q sum C, beyond which its two closure
+    columns agree to eight digits and the roots lose them (the (psi, a')
+    form removes that near-dependence exactly)."""
     reach = mod.axial_resolution
-    if t.model == "lar12004":
+    if (_in_thrust(t)[0] if form is None else form) is _fixed_q:
         reach = min(reach, 1e8 * q * abs(float(t.C.sum())))
     return reach
 
@@ -1315,22 +1460,42 @@ def _critical_tail_force(mod, t: _Terms, q: float, f_tail: float) -> Root:
         t, f_tail = replace(t, T=1.0), 1.0
     if f_tail == 0:
         return Root(None, 0.0)
-    # N is affine in (T, q_axial d) jointly: scale T and d, keep the lift
-    A = _axial_pencil(mod, t, q, 0.0)
-    B = _axial_pencil(mod, t, q, 1.0) - A
-    limit = _thrust_reach(mod, t, q) / abs(f_tail)
+    A, B, form = _axial_pencil(mod, t, q)
+    limit = _thrust_reach(mod, t, q, form) / abs(f_tail)
     k = _roots(A, B, below(limit), limit, False)
     value = None if k.value is None else float(k.value * f_tail)
     return Root(value, float(k.searched * abs(f_tail)))
 
 
-def _axial_pencil(mod, t: _Terms, q: float, k: float) -> np.ndarray:
-    """N(q) with every axial load scaled by k (lift and couple unchanged).
+def _axial_pencil(mod, t: _Terms, q: float):
+    """The pencil A + k B of N(q) with every axial load scaled by k (T and
+    d by k; lift and couple unchanged), and its form (:func:`_in_axial`):
+    A = N at k = 0 and B = d N / d k along (dT, dd) = (T, d), assembled
+    directly (the form's part): the string stiffness K(T mu + q delta) of
+    the whole axial load and the closure columns' axial parts (the thrust's
+    T mu and the drag's q delta, the pull-up's drag crossflow
+    d lambda (x - x_cg), LAR-12004's -lambda x_cg p, and in the (psi, a')
+    form the thrust's k_rig acc1).
 
     The drag enters the pencil only through the axial loads, so scaling d by
-    k at the same q scales the drag loads; the thrust scales with it.
+    k at the same q scales the drag loads; the thrust scales with it.  In
+    the (psi, a') form with the crossflow and the pull-up's drag, N is not
+    affine in k: the psi column's k_rig acc1 is (k T / M)(C + k d) lambda
+    (x - x_cg), quadratic.  Taken as affine before 2026-12-24 (B = N(1) -
+    N(0)), the critical tail force of the NASA deck was 1.5 % low (26,575
+    against 26,977 N) and that of the hinge vehicle of
+    tests/unit/test_flight.py 0.44 %; that case is solved in the (theta_0,
+    a_z) form, affine in k in every reading.  (Linearising the quadratic by
+    one more unknown chi = k psi keeps the determinant, but ARPACK resolved
+    that condensed operator only to 2e-9 at 400 stations and 1e-6 at
+    16,000, where the (theta_0, a_z) form agrees with the dense
+    eigenvalues.)
     """
-    return _in_thrust(t)(mod, replace(t, T=k * t.T, d=k * t.d), q)
+    form, part = _in_axial(t)
+    t0 = replace(t, T=0.0, d=np.zeros_like(t.d))
+    A = form(mod, t0, q)
+    B = part(mod, t0, q, _direction(t, T=t.T, d=t.d))
+    return A, B, form
 
 
 def _flexible_margin(
