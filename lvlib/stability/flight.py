@@ -355,7 +355,10 @@ class FlightStability:
         body couple, which uses the lift slope without K1) that makes the
         vehicle diverge at q; None without q or without a real root.
     lift_multiplier_range_m : tuple of float
-        The x range [m] of the multiplied stations.
+        The x range [m] of the multiplied stations: of a lumped vehicle the
+        first and last station on the range asked for (station 0's x twice
+        by default), of a distributed one the range asked for, within the
+        vehicle.
     generalized_static_margin_m : float or None
         LAR-12004's X_GSM [m]; None when ``lift_multiplier_div`` is None.
     critical_thrust_N : float or None
@@ -1023,7 +1026,26 @@ def _multiplied_lift(dv, args: dict):
     rng = args.get("lift_multiplier_range")
     if rng is None:
         return lambda v, counts: {"multiplied_lift": np.zeros(v.n_stations)}
-    outside = scale_lift(dv, 0.0, tuple(map(float, rng)))
+    lo, hi = map(float, rng)
+    ends = float(dv.x[0]), float(dv.x[-1])
+    if lo <= hi and (lo < ends[0] or hi > ends[1]):
+        # no lift outside the vehicle: its part of the range, as a lumped
+        # vehicle takes the stations on it (flight_stability)
+        part = max(lo, ends[0]), min(hi, ends[1])
+        if not part[0] < part[1]:
+            raise ValueError(
+                f"lift multiplier range [{lo:g}, {hi:g}] m holds no part of "
+                f"{dv.name} (its table is at {ends[0]:g} to {ends[1]:g} m)"
+            )
+        warnings.warn(
+            f"{dv.name}: the lift multiplier range [{lo:g}, {hi:g}] m extends "
+            f"past the vehicle ({ends[0]:g} to {ends[1]:g} m); K1 multiplies "
+            f"its lift on {part[0]:g} to {part[1]:g} m",
+            UserWarning,
+            stacklevel=4,
+        )
+        lo, hi = part
+    outside = scale_lift(dv, 0.0, (lo, hi))
     return lambda v, counts: {
         "multiplied_lift": v.cna_s - outside.lumped(counts=counts).cna_s
     }
@@ -1142,10 +1164,16 @@ def flight_stability(
         x range [m] (vehicle coordinates, inclusive) of the stations whose
         lift K1 multiplies; default station 0 (the tail panel).  For a
         distributed vehicle, the part of the lift distribution on the range
-        (ends at table rows, sharp edges: :func:`lvlib.model.scale_lift`);
-        a distributed vehicle has no tail-panel station, so without a range
-        ``lift_multiplier_div`` and ``generalized_static_margin_m`` are None
-        (station 0's share of the lift vanishes as the mesh is refined).
+        (ends at table rows, sharp edges: :func:`lvlib.model.scale_lift`).
+        A range that holds no station (lumped) or no part of the vehicle
+        (distributed) is refused; one that extends past the vehicle's ends
+        is taken within them (there is no lift outside it), with a
+        UserWarning, and the result's ``lift_multiplier_range_m`` says what
+        was multiplied: the stations on the range, or its part within the
+        vehicle.  A distributed vehicle has no tail-panel station, so
+        without a range ``lift_multiplier_div`` and
+        ``generalized_static_margin_m`` are None (station 0's share of the
+        lift vanishes as the mesh is refined).
     cna_s0 : float, optional
         Tail-panel coefficient replacing ``cna_s[0]`` [m^2/rad].
     multiplied_lift : array_like, optional
@@ -1230,11 +1258,32 @@ def flight_stability(
         if not lo <= hi:
             raise ValueError(f"lift multiplier range: XMIN > XMAX ({lo} > {hi})")
         in_range = (v.x >= lo) & (v.x <= hi)
-        if multiplied_lift is None and not in_range.any():
+        ends = float(v.x[0]), float(v.x[-1])
+        if multiplied_lift is not None:
+            # the caller's lift on the range (a distributed vehicle's share,
+            # _multiplied_lift): the part of the vehicle it covers
+            rng = (min(max(lo, ends[0]), ends[1]), max(min(hi, ends[1]), ends[0]))
+        elif not in_range.any():
             raise ValueError(
-                f"lift multiplier range [{lo:g}, {hi:g}] m holds no station of {v.name}"
+                f"lift multiplier range [{lo:g}, {hi:g}] m holds no station of "
+                f"{v.name} (its stations are at {ends[0]:g} to {ends[1]:g} m)"
             )
-        rng = (lo, hi)
+        else:
+            # what is multiplied: the stations on the range, quoted as such
+            rng = (float(v.x[in_range][0]), float(v.x[in_range][-1]))
+            if lo < ends[0] or hi > ends[1]:
+                at = (
+                    f"station at {rng[0]:g} m"
+                    if rng[0] == rng[1]
+                    else f"stations at {rng[0]:g} to {rng[1]:g} m"
+                )
+                warnings.warn(
+                    f"{v.name}: the lift multiplier range [{lo:g}, {hi:g}] m "
+                    f"extends past the vehicle ({ends[0]:g} to {ends[1]:g} m); "
+                    f"K1 multiplies the lift of its {at}",
+                    UserWarning,
+                    stacklevel=3,
+                )
 
     with _refusals(v):
         # divergence in q and the flexible margin: with every powered-flight
