@@ -39,8 +39,32 @@ def _or_none(v: float | None, fmt: str, unit: str, none: str = "none") -> str:
     return none if v is None else f"{v:{fmt}} {unit}"
 
 
+def _plain(v):
+    """A result's dict as JSON values: arrays as lists, numpy scalars as
+    Python ones, a non-finite number (an estimate that could not be made) as
+    None."""
+    if isinstance(v, dict):
+        return {k: _plain(u) for k, u in v.items()}
+    if isinstance(v, np.ndarray):
+        return [_plain(u) for u in v.tolist()]
+    if isinstance(v, list | tuple):
+        return [_plain(u) for u in v]
+    if isinstance(v, np.generic):
+        v = v.item()
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
 def modes_json(vehicle, md: Modes) -> str:
-    """One JSON object: stations [m], frequencies, shapes, slopes, moments."""
+    """One JSON object: stations [m], frequencies, shapes, slopes, moments,
+    and ``error_estimate``: a distributed vehicle's continuous-limit estimate
+    as the solver states it (``omega_rad_s``: estimated absolute error of
+    each frequency [rad/s]; ``observed_order``, ``n_stations`` of the finest
+    mesh, ``rtol``, ``converged``; a value that could not be estimated is
+    null), null for a lumped vehicle (its stations are the model: no mesh),
+    as in :func:`thrust_modes_json` and :func:`stability_json`."""
+    err = md.error_estimate
     return json.dumps(
         {
             "vehicle": vehicle.name,
@@ -50,6 +74,7 @@ def modes_json(vehicle, md: Modes) -> str:
             "deflection": md.deflection.tolist(),
             "slope": md.slope.tolist(),
             "moment_Nm": md.moment.tolist(),
+            "error_estimate": None if err is None else _plain(err),
         }
     )
 

@@ -44,9 +44,34 @@ def test_modes_table_and_json(tmp_path):
         "deflection",
         "slope",
         "moment_Nm",
+        "error_estimate",
     }
     np.testing.assert_allclose(out["omega_rad_s"], md.omega, rtol=1e-15)
     assert len(out["deflection"]) == 2 and len(out["moment_Nm"][0]) == 4
+    # a lumped vehicle: its stations are the model, no continuous limit
+    assert md.error_estimate is None and out["error_estimate"] is None
+
+
+def test_modes_json_states_the_continuous_limits_error():
+    """A distributed vehicle's `modes --json` carries the continuous limit's
+    error estimate, the one the text output prints ("estimated relative
+    error" = max of error / omega) and `modes --thrust --json` carries:
+    equal to the solver's own, key by key."""
+    d = ROOT / "data" / "upper_stage"
+    md = free_free_modes(load_vehicle(d), 3)
+    assert md.error_estimate is not None
+    r = run("modes", d, "--json")
+    assert r.returncode == 0, r.stderr
+    est = json.loads(r.stdout)["error_estimate"]
+    assert set(est) == set(md.error_estimate)
+    np.testing.assert_allclose(
+        est["omega_rad_s"], md.error_estimate["omega_rad_s"], rtol=1e-6
+    )
+    assert est["n_stations"] == md.error_estimate["n_stations"]
+    assert est["converged"] is bool(md.error_estimate["converged"])
+    text = run("modes", d).stdout.splitlines()[-1]
+    worst = max(np.asarray(est["omega_rad_s"]) / np.asarray(md.omega))
+    assert text == f"continuous limit, estimated relative error {worst:.1e}"
 
 
 def test_stability_json(tmp_path):
