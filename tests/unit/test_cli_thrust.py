@@ -86,8 +86,9 @@ def test_zero_thrust_is_the_free_free_problem(capsys):
         "complex_mode",
         "flutter",
         "divergence",
-        "error_estimate",
     }
+    # both state the continuous limit's accuracy under the same key
+    assert "error_estimate" in plain
 
 
 def test_below_flutter_against_the_continuous_reference(capsys):
