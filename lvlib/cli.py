@@ -142,6 +142,15 @@ def _modes(v: Vehicle, args: argparse.Namespace) -> str:
     return report.modes_json(v, md) if args.json else report.modes_text(v, md)
 
 
+def _axial_model(args: argparse.Namespace) -> None:
+    """``args.model`` from ``--model`` or ``--lar12004`` (argparse refuses
+    both); the default pull-up."""
+    if args.lar12004:
+        args.model = "lar12004"
+    elif args.model is None:
+        args.model = "pull-up"
+
+
 def _flight_flags(args: argparse.Namespace) -> bool:
     """True when a flag of the extended model was given."""
     return (
@@ -325,20 +334,22 @@ def build_parser() -> argparse.ArgumentParser:
         help="x range [m] of the stations whose lift K1 multiplies "
         "(default: the tail panel, station 0)",
     )
-    ps.add_argument(
+    # --model and --lar12004 exclude each other: giving both is one line,
+    # exit 2 (not the last one silently winning); _axial_model resolves them
+    axial = ps.add_mutually_exclusive_group()
+    axial.add_argument(
         "--model",
         choices=AXIAL_MODELS,
-        default="pull-up",
+        default=None,
         help="where the axial loads point in the pull-up (with the crossflow): "
         "pull-up (derived, the default), lar12004 (NASA's program), cg (all "
         "along the centre of gravity's velocity)",
     )
-    ps.add_argument(
+    axial.add_argument(
         "--lar12004",
-        dest="model",
-        action="store_const",
-        const="lar12004",
-        help="NASA LAR-12004's equations (the same as --model lar12004)",
+        action="store_true",
+        help="NASA LAR-12004's equations (the same as --model lar12004; not "
+        "with --model)",
     )
     ps.add_argument("--json", action="store_true", help="print one JSON object")
     ps.set_defaults(run=_stability)
@@ -357,25 +368,30 @@ def build_parser() -> argparse.ArgumentParser:
         help="HTML file to write (default NAME-report.html here; with --json "
         "only when given)",
     )
+    # None: not given (an option that means nothing for the input is an
+    # error, never silently ignored; build_report applies the defaults)
     pr.add_argument(
         "--times",
         type=_positive_int,
-        default=40,
+        default=None,
         metavar="N",
-        help="times evaluated from launch to apogee (default 40)",
+        help="times evaluated from launch to apogee (default 40; an .ork with "
+        "a stored simulation only)",
     )
     pr.add_argument(
         "--stations",
         type=_positive_int,
-        default=120,
+        default=None,
         metavar="N",
-        help="stations of the lumped mesh at each time (default 120)",
+        help="stations of the lumped mesh at each time (default 120; not for "
+        "a lumped vehicle folder, whose stations are the model)",
     )
     pr.add_argument(
         "--simulation",
         default=None,
         metavar="NAME|N",
-        help="stored simulation of an .ork, by name or index (default the first)",
+        help="stored simulation of an .ork, by name or by 0-based index (0 is "
+        "the first, the default)",
     )
     pr.add_argument(
         "--json", action="store_true", help="print one JSON object (see the README)"
@@ -596,6 +612,8 @@ def _main(argv: Sequence[str] | None) -> int:
         try:
             args = parser.parse_args(_join_negative_values(parser, argv))
             folder = args.vehicle
+            if args.command == "stability":
+                _axial_model(args)
             if args.command == "report":
                 out = _report(args)
             else:

@@ -20,11 +20,13 @@ the keys of issue 19: ``vehicle``, ``mass_kg``, ``length_m``,
 ``static_margin_rigid_calibers``, ``static_margin_flexible_calibers``,
 ``q_over_q_div`` (null where the rocket does not diverge), ``omega_rad_s`` and
 ``flutter_margin`` (flutter speed over flight speed; null without fins or at
-zero speed).  Positions are measured from the nose tip (for a vehicle folder:
-from its forwardmost station).  The top-level numbers of an ``.ork`` are the
-rocket at lift-off (dry mass plus the motor mass at the first stored time;
-the CP at Mach 0; the frequencies without thrust); without a stored flight,
-the dry rocket and an empty ``flight``.
+zero speed), and, an addition, ``mesh_check``: the accuracy of the lumped mesh
+(:func:`mesh_check_summary`; null for a lumped vehicle folder, whose stations
+are the model itself).  Positions are measured from the nose tip (for a
+vehicle folder: from its forwardmost station).  The top-level numbers of an
+``.ork`` are the rocket at lift-off (dry mass plus the motor mass at the
+first stored time; the CP at Mach 0; the frequencies without thrust);
+without a stored flight, the dry rocket and an empty ``flight``.
 
 matplotlib is imported here only (through :mod:`lvlib.plotting`'s Axes), when
 a page is drawn; the rest of the command line never loads it.
@@ -37,23 +39,37 @@ import html
 import io
 import json
 import math
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
 from . import plotting
+from .errors import AccuracyWarning, VehicleDataError
 from .io import load_vehicle
 from .io.ork import OrkRocket, read_ork, to_distributed
 from .model import DistributedVehicle, Vehicle, lumped_uniform
 from .stability.evaluate import evaluate
 from .structure import free_free_modes
-from .trajectory import N_STATIONS, N_TIMES, AlongFlight, along_flight
+from .trajectory import (
+    MESH_TOLERANCE,
+    N_STATIONS,
+    N_TIMES,
+    AlongFlight,
+    along_flight,
+    coarse_mesh_message,
+    percent,
+    relative_change,
+)
 
 __all__ = [
     "FLIGHT_KEYS",
+    "MESH_CHECK_FLIGHT_KEYS",
+    "MESH_CHECK_KEYS",
     "SUMMARY_KEYS",
     "build_report",
+    "mesh_check_summary",
     "summary_json",
     "rocket_html",
     "rocket_summary",
@@ -70,6 +86,22 @@ SUMMARY_KEYS = (
     "x_cp_rigid_from_nose_m",
     "omega_rad_s",
     "flight",
+    "mesh_check",
+)
+#: The keys of ``mesh_check``, in order.
+MESH_CHECK_KEYS = (
+    "n_stations",
+    "n_stations_fine",
+    "tolerance",
+    "omega_rad_s",
+    "flight",
+)
+#: The keys of ``mesh_check["flight"]``, in order.
+MESH_CHECK_FLIGHT_KEYS = (
+    "t_s",
+    "omega_rad_s",
+    "q_over_q_div",
+    "static_margin_flexible_calibers",
 )
 #: The keys of each entry of ``flight``, in order.
 FLIGHT_KEYS = (
@@ -102,6 +134,119 @@ def _nums(a) -> list:
     return [_num(v) for v in np.asarray(a, dtype=float).ravel()]
 
 
+# -- the accuracy of the mesh -----------------------------------------------------
+
+
+def mesh_check_summary(
+    n_stations: int,
+    n_stations_fine: int,
+    omega: list | None,
+    flight: dict | None = None,
+) -> dict:
+    """The ``mesh_check`` object of the report's JSON.
+
+    Every change is :func:`lvlib.trajectory.relative_change`: |coarse - fine|
+    / |fine| between the mesh solved and the doubled one (dimensionless); the
+    coarse mesh's own error is about 4/3 of it (h^2 convergence).  A change
+    over ``tolerance`` (:data:`lvlib.trajectory.MESH_TOLERANCE`, 2e-3; why:
+    :mod:`lvlib.trajectory`, "Accuracy") comes with an AccuracyWarning that
+    quotes it.
+
+    Parameters
+    ----------
+    n_stations, n_stations_fine : int
+        Stations of the mesh solved and of the doubled one.
+    omega : list of float or None
+        Change of each top-level frequency ``omega_rad_s`` (the rocket at
+        lift-off, or the folder's vehicle); None if not checked.
+    flight : dict, optional
+        At one entry of ``flight`` (an ``.ork``: the time of highest q, the
+        :attr:`lvlib.trajectory.AlongFlight.mesh_check`; a folder: its one
+        entry, ``t_s`` None): ``t_s`` and the changes of ``omega_rad_s``
+        (a list), ``q_over_q_div`` and ``static_margin_flexible_calibers``.
+
+    Returns
+    -------
+    dict
+        The keys :data:`MESH_CHECK_KEYS`; ``flight`` the keys
+        :data:`MESH_CHECK_FLIGHT_KEYS` or None.  A change is null where the
+        quantity exists on neither mesh, or on one only (the warning says
+        which).
+    """
+
+    def nums(v):
+        return None if v is None else [_num(x) for x in v]
+
+    f = None
+    if flight is not None:
+        f = {
+            "t_s": _num(flight.get("t_s")),
+            "omega_rad_s": nums(flight.get("omega_rad_s")),
+            "q_over_q_div": _num(flight.get("q_over_q_div")),
+            "static_margin_flexible_calibers": _num(
+                flight.get("static_margin_flexible_calibers")
+            ),
+        }
+    return {
+        "n_stations": int(n_stations),
+        "n_stations_fine": int(n_stations_fine),
+        "tolerance": MESH_TOLERANCE,
+        "omega_rad_s": nums(omega),
+        "flight": f,
+    }
+
+
+def _along_check(along: AlongFlight | None) -> dict | None:
+    """The flight part of mesh_check from an AlongFlight's own check."""
+    mc = None if along is None else along.mesh_check
+    if not mc:
+        return None
+    return {
+        "t_s": mc["t_s"],
+        "omega_rad_s": mc["omega"],
+        "q_over_q_div": mc["q_over_q_div"],
+        "static_margin_flexible_calibers": mc["flexible_margin"],
+    }
+
+
+def _liftoff_message(source: str, check: dict | None) -> str | None:
+    """The warning for the lift-off (or folder) frequencies' mesh, if any."""
+    if check is None:
+        return None
+    return coarse_mesh_message(
+        source,
+        {"the bending frequencies": check["omega"]},
+        check["n_stations"],
+        check["n_stations_fine"],
+        " at lift-off",
+    )
+
+
+def _folder_message(source: str, mc: dict | None, raw: dict | None) -> str | None:
+    if mc is None or raw is None:
+        return None
+    return coarse_mesh_message(
+        source,
+        {
+            "the bending frequencies": raw["omega"],
+            "q/q_div": raw.get("q_over_q_div"),
+            "the flexible margin": raw.get("flexible"),
+        },
+        mc["n_stations"],
+        mc["n_stations_fine"],
+    )
+
+
+def _upto(changes) -> str:
+    """'up to 0.094 %' for a list of changes (None: not compared)."""
+    known = [c for c in (changes or []) if c is not None]
+    return "n/a" if not known else f"up to {percent(max(known))}"
+
+
+def _pct(change) -> str:
+    return "n/a" if change is None else percent(change)
+
+
 # -- the rocket ------------------------------------------------------------------
 
 
@@ -115,7 +260,12 @@ def _liftoff(rocket: OrkRocket, simulation: int | str | None = None):
     return to_distributed(rocket, mach=0.0)
 
 
-def rocket_summary(rocket: OrkRocket, along: AlongFlight | None, modes) -> dict:
+def rocket_summary(
+    rocket: OrkRocket,
+    along: AlongFlight | None,
+    modes,
+    liftoff_check: dict | None = None,
+) -> dict:
     """The JSON object of ``lvlib report ROCKET.ork --json``.
 
     Parameters
@@ -126,6 +276,12 @@ def rocket_summary(rocket: OrkRocket, along: AlongFlight | None, modes) -> dict:
         Its stability along the stored flight (None without one).
     modes : Modes
         Free-free modes of the rocket at lift-off.
+    liftoff_check : dict, optional
+        The doubled-mesh check of ``modes``: ``n_stations``,
+        ``n_stations_fine`` and ``omega`` (the relative change of each
+        frequency), as :func:`build_report` makes it.  Without it the
+        ``mesh_check`` holds the flight's check only (``omega_rad_s`` null),
+        or is null when there is none.
 
     Returns
     -------
@@ -160,10 +316,22 @@ def rocket_summary(rocket: OrkRocket, along: AlongFlight | None, modes) -> dict:
         "x_cp_rigid_from_nose_m": _num(rocket.barrowman(0.0).x_cp_total),
         "omega_rad_s": _nums(modes.omega),
         "flight": flight,
+        "mesh_check": _rocket_mesh_check(along, liftoff_check),
     }
 
 
-def vehicle_summary(vehicle, modes, rep) -> dict:
+def _rocket_mesh_check(along, liftoff_check) -> dict | None:
+    fl = _along_check(along)
+    if liftoff_check is not None:
+        n, nf = liftoff_check["n_stations"], liftoff_check["n_stations_fine"]
+        return mesh_check_summary(n, nf, liftoff_check["omega"], fl)
+    if fl is None:
+        return None
+    mc = along.mesh_check
+    return mesh_check_summary(mc["n_stations"], mc["n_stations_fine"], None, fl)
+
+
+def vehicle_summary(vehicle, modes, rep, mesh_check: dict | None = None) -> dict:
     """The JSON object of ``lvlib report DIR --json`` (a vehicle folder).
 
     Parameters
@@ -175,6 +343,10 @@ def vehicle_summary(vehicle, modes, rep) -> dict:
     rep : StabilityReport or None
         :func:`lvlib.stability.evaluate.evaluate` at the folder's flight
         condition (None when the folder has no q or no lift).
+    mesh_check : dict, optional
+        The ``mesh_check`` object (:func:`mesh_check_summary`) of a
+        distributed vehicle solved on a lumped mesh; None (null) for a lumped
+        vehicle.
 
     Returns
     -------
@@ -219,6 +391,7 @@ def vehicle_summary(vehicle, modes, rep) -> dict:
         "x_cp_rigid_from_nose_m": _num(x_cp),
         "omega_rad_s": _nums(modes.omega),
         "flight": flight,
+        "mesh_check": mesh_check,
     }
 
 
@@ -293,7 +466,12 @@ def _minmax(a) -> str:
     return "none" if not a.size else f"{a.min():.3g} to {a.max():.3g}"
 
 
-def rocket_html(rocket: OrkRocket, along: AlongFlight | None, modes) -> str:
+def rocket_html(
+    rocket: OrkRocket,
+    along: AlongFlight | None,
+    modes,
+    liftoff_check: dict | None = None,
+) -> str:
     """The report page of a rocket read from an ``.ork`` file.
 
     Parameters
@@ -304,13 +482,15 @@ def rocket_html(rocket: OrkRocket, along: AlongFlight | None, modes) -> str:
         Its stability along the stored flight (None without one).
     modes : Modes
         Free-free modes at lift-off.
+    liftoff_check : dict, optional
+        The doubled-mesh check of ``modes`` (:func:`rocket_summary`).
 
     Returns
     -------
     str
         One self-contained HTML document.
     """
-    s = rocket_summary(rocket, along, modes)
+    s = rocket_summary(rocket, along, modes, liftoff_check)
     e = html.escape
     parts = [
         f"<h1>{e(rocket.name)}: how it bends, and its stability along the flight</h1>",
@@ -343,6 +523,18 @@ def rocket_html(rocket: OrkRocket, along: AlongFlight | None, modes) -> str:
             ],
         ),
     ]
+    if liftoff_check is not None:
+        mc = s["mesh_check"]
+        parts.append(
+            f"<p>Accuracy: the frequencies are those of a lumped mesh of "
+            f"{mc['n_stations']} stations; the doubled mesh "
+            f"({mc['n_stations_fine']} stations) moves them by "
+            f"{_upto(liftoff_check['omega'])} (tolerance "
+            f"{_pct(MESH_TOLERANCE)}).</p>"
+        )
+        msg = _liftoff_message(rocket.source, liftoff_check)
+        if msg is not None:
+            parts.append(f"<p><strong>Warning:</strong> {e(msg)}</p>")
     n = 0
 
     def nxt():
@@ -464,7 +656,9 @@ def _along_sections(rocket: OrkRocket, a: AlongFlight, nxt) -> list:
             f"<p>Accuracy: at t = {mc['t_s']:.3g} s (highest q) the doubled mesh "
             f"({mc['n_stations_fine']} stations) moves the first frequency by "
             f"{pct(mc['omega_1'])}, the flexible margin by "
-            f"{pct(mc['flexible_margin'])} and q_div by {pct(mc['q_div'])}.</p>"
+            f"{pct(mc['flexible_margin'])} and q_div by {pct(mc['q_div'])} "
+            f"(tolerance {_pct(MESH_TOLERANCE)} for any reported number; "
+            "the warnings, if any, are listed under what lvlib assumed).</p>"
         )
     k = int(np.nanargmax(a.q))
     fm = a.flutter_margin
@@ -614,7 +808,9 @@ def _along_sections(rocket: OrkRocket, a: AlongFlight, nxt) -> list:
 # -- a vehicle folder -------------------------------------------------------------
 
 
-def vehicle_html(vehicle, modes, rep) -> str:
+def vehicle_html(
+    vehicle, modes, rep, mesh_check: dict | None = None, message: str | None = None
+) -> str:
     """The report page of a vehicle folder (no flight history: one condition).
 
     Parameters
@@ -625,13 +821,18 @@ def vehicle_html(vehicle, modes, rep) -> str:
         Its free-free modes.
     rep : StabilityReport or None
         Its stability at the folder's flight condition.
+    mesh_check : dict, optional
+        The doubled-mesh check of a distributed vehicle
+        (:func:`mesh_check_summary`).
+    message : str, optional
+        The warning when that check misses its tolerance.
 
     Returns
     -------
     str
         One self-contained HTML document.
     """
-    s = vehicle_summary(vehicle, modes, rep)
+    s = vehicle_summary(vehicle, modes, rep, mesh_check)
     e = html.escape
     lumped = vehicle if isinstance(vehicle, Vehicle) else vehicle.lumped(N_STATIONS)
     rows = [
@@ -654,6 +855,7 @@ def vehicle_html(vehicle, modes, rep) -> str:
         f'<p class="note">{e(vehicle.description)}</p>',
         "<h2>Summary</h2>",
         _table(["quantity", "value"], rows),
+        _folder_accuracy(vehicle, mesh_check, message),
         "<h2>The vehicle</h2>",
         _fig(
             1,
@@ -683,14 +885,39 @@ def vehicle_html(vehicle, modes, rep) -> str:
     return _page(f"lvlib report: {vehicle.name}", "".join(parts))
 
 
+def _folder_accuracy(vehicle, mc: dict | None, message: str | None) -> str:
+    if mc is None:
+        return (
+            "<p>Accuracy: the folder's stations are the model (a lumped "
+            "vehicle): the numbers are its exact solution, no mesh to "
+            "refine.</p>"
+        )
+    f = mc["flight"] or {}
+    text = (
+        f"<p>Accuracy: the folder's tables are solved on a lumped mesh of "
+        f"{mc['n_stations']} stations; the doubled mesh "
+        f"({mc['n_stations_fine']} stations) moves the frequencies by "
+        f"{_upto(mc['omega_rad_s'])}"
+    )
+    if f:
+        text += (
+            f", q/q_div by {_pct(f['q_over_q_div'])} and the flexible margin "
+            f"by {_pct(f['static_margin_flexible_calibers'])}"
+        )
+    text += f" (tolerance {_pct(MESH_TOLERANCE)}).</p>"
+    if message is not None:
+        text += f"<p><strong>Warning:</strong> {html.escape(message)}</p>"
+    return text
+
+
 # -- the command's work -----------------------------------------------------------
 
 
 def build_report(
     path: str | Path,
     *,
-    n_times: int = N_TIMES,
-    n_stations: int = N_STATIONS,
+    n_times: int | None = None,
+    n_stations: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     html_page: bool = True,
     simulation: int | str | None = None,
@@ -702,17 +929,21 @@ def build_report(
     path : str or Path
         An OpenRocket file (``.ork``, or its XML plain or gzipped) or a vehicle
         folder.
-    n_times : int
-        Times on the flight grid (launch to apogee).
-    n_stations : int
-        Stations of the lumped mesh at each time.
+    n_times : int, optional
+        Times on the flight grid (launch to apogee; default
+        :data:`lvlib.trajectory.N_TIMES`).  An ``.ork`` with a stored
+        simulation only.
+    n_stations : int, optional
+        Stations of the lumped mesh at each time (default
+        :data:`lvlib.trajectory.N_STATIONS`).  Not for a lumped vehicle
+        folder, whose stations are the model.
     progress : callable, optional
         ``progress(i, n)`` after each time of the flight.
     html_page : bool
         Draw the HTML page (False: the JSON object only, no matplotlib).
     simulation : int or str, optional
-        Which stored simulation of an ``.ork`` (index or name; default the
-        first).
+        Which stored simulation of an ``.ork`` (0-based index or name;
+        default the first, 0).
 
     Returns
     -------
@@ -722,26 +953,46 @@ def build_report(
     Raises
     ------
     VehicleDataError
-        Bad input, one line naming the file and element.
+        Bad input, one line naming the file and element; an option given
+        that means nothing for the input (``n_times`` or ``simulation`` for a
+        vehicle folder or an ``.ork`` without a stored simulation,
+        ``n_stations`` for a lumped vehicle folder): nothing is silently
+        ignored.
+
+    Warns
+    -----
+    AccuracyWarning
+        When the doubled mesh moves a reported number by more than
+        :data:`lvlib.trajectory.MESH_TOLERANCE` (the JSON's ``mesh_check``
+        holds each change the message quotes).
     """
     p = Path(path)
     if p.is_dir():
-        v = load_vehicle(p)
-        modes = free_free_modes(
-            v if isinstance(v, Vehicle) else v.lumped(n_stations), N_MODES_SHOWN
+        _meaningless(
+            p, "a vehicle folder (it stores no flight history)", n_times, simulation
         )
-        rep = None
-        if v.dynamic_pressure is not None and _has_lift(v):
-            rep = evaluate(
-                v if isinstance(v, Vehicle) else v.lumped(n_stations),
-                q=v.dynamic_pressure,
-            )
-        summ = vehicle_summary(v, modes, rep)
-        return summ, (vehicle_html(v, modes, rep) if html_page else None)
+        return _folder_report(p, n_stations, html_page)
     rocket = read_ork(p)
-    modes = free_free_modes(
-        lumped_uniform(_liftoff(rocket, simulation), n_stations), N_MODES_SHOWN
-    )
+    if not rocket.flights:
+        _meaningless(p, "this file (it stores no simulation data)", n_times, simulation)
+    n_times = N_TIMES if n_times is None else n_times
+    n_stations = N_STATIONS if n_stations is None else n_stations
+    dv0 = _liftoff(rocket, simulation)
+    lumped0 = lumped_uniform(dv0, n_stations)
+    modes = free_free_modes(lumped0, N_MODES_SHOWN)
+    fine0 = lumped_uniform(dv0, 2 * n_stations)
+    fine_modes = free_free_modes(fine0, N_MODES_SHOWN)
+    liftoff_check = {
+        "n_stations": lumped0.n_stations,
+        "n_stations_fine": fine0.n_stations,
+        "omega": [
+            relative_change(a, b)
+            for a, b in zip(modes.omega, fine_modes.omega, strict=True)
+        ],
+    }
+    msg = _liftoff_message(rocket.source, liftoff_check)
+    if msg is not None:
+        warnings.warn(msg, AccuracyWarning, stacklevel=2)
     along = None
     if rocket.flights:
         along = along_flight(
@@ -751,8 +1002,73 @@ def build_report(
             n_stations=n_stations,
             progress=progress,
         )
-    summ = rocket_summary(rocket, along, modes)
-    return summ, (rocket_html(rocket, along, modes) if html_page else None)
+    summ = rocket_summary(rocket, along, modes, liftoff_check)
+    page = rocket_html(rocket, along, modes, liftoff_check) if html_page else None
+    return summ, page
+
+
+def _meaningless(p: Path, what: str, n_times, simulation) -> None:
+    for given, name in ((n_times, "--times (n_times)"), (simulation, "--simulation")):
+        if given is not None:
+            raise VehicleDataError(f"{p}: {name} means nothing for {what}")
+
+
+def _folder_report(p: Path, n_stations: int | None, html_page: bool):
+    """build_report for a vehicle folder: a lumped vehicle as it is, a
+    distributed one on ``v.lumped(n_stations)`` with the doubled-mesh check."""
+    v = load_vehicle(p)
+    if isinstance(v, Vehicle) and n_stations is not None:
+        raise VehicleDataError(
+            f"{p}: --stations (n_stations) means nothing for a lumped vehicle "
+            "folder (its stations are the model)"
+        )
+    n_stations = N_STATIONS if n_stations is None else n_stations
+
+    def solve(lumped):
+        modes = free_free_modes(lumped, N_MODES_SHOWN)
+        rep = None
+        if v.dynamic_pressure is not None and _has_lift(v):
+            rep = evaluate(lumped, q=v.dynamic_pressure)
+        return modes, rep
+
+    if isinstance(v, Vehicle):
+        modes, rep = solve(v)
+        summ = vehicle_summary(v, modes, rep)
+        return summ, (vehicle_html(v, modes, rep) if html_page else None)
+    coarse, fine = v.lumped(n_stations), v.lumped(2 * n_stations)
+    modes, rep = solve(coarse)
+    fine_modes, fine_rep = solve(fine)
+    raw = {
+        "omega": [
+            relative_change(a, b)
+            for a, b in zip(modes.omega, fine_modes.omega, strict=True)
+        ]
+    }
+    flight = None
+    if rep is not None:
+        q = v.dynamic_pressure
+
+        def index(r):
+            qd = r.divergence.q_div
+            return math.nan if not qd else q / qd
+
+        def flexible(r):
+            return math.nan if r.margin.flexible is None else r.margin.flexible
+
+        raw["q_over_q_div"] = relative_change(index(rep), index(fine_rep))
+        raw["flexible"] = relative_change(flexible(rep), flexible(fine_rep))
+        flight = {
+            "t_s": None,
+            "omega_rad_s": raw["omega"],
+            "q_over_q_div": raw["q_over_q_div"],
+            "static_margin_flexible_calibers": raw["flexible"],
+        }
+    mc = mesh_check_summary(coarse.n_stations, fine.n_stations, raw["omega"], flight)
+    msg = _folder_message(str(p), mc, raw)
+    if msg is not None:
+        warnings.warn(msg, AccuracyWarning, stacklevel=3)
+    summ = vehicle_summary(v, modes, rep, mc)
+    return summ, (vehicle_html(v, modes, rep, mc, msg) if html_page else None)
 
 
 def _has_lift(v) -> bool:

@@ -32,7 +32,20 @@ so the total mass, CG, C_N_alpha S and rigid CP are exact on any mesh; EI
 keeps every row of its table.  The result states the mesh and, at the
 time of highest q, how much the answers move when the mesh is doubled
 (:attr:`AlongFlight.mesh_check`): the lumped method converges as h^2, so the
-error of the coarse mesh is about 4/3 of that change.
+error of the coarse mesh is about 4/3 of that change.  When the doubled mesh
+moves a reported number (a bending frequency, q/q_div, the flexible margin)
+by more than :data:`MESH_TOLERANCE` (2e-3 relative), :func:`along_flight`
+warns (:class:`~lvlib.errors.AccuracyWarning`, naming each number and its
+change).  Why 2e-3: the coarse mesh's error is then about 4/3 x 2e-3 =
+2.7e-3 or more, and the numbers no longer hold the three significant digits
+that ``lvlib report`` quotes in its summary (a half unit of the third digit
+is 5e-4 to 5e-3 of the number; q/q_div is judged against 1/2 and the margins
+in calibers to hundredths, which three digits cover); the page's 4-digit
+tables may be off by a few units in their last digit.  The default mesh of
+120 stations moves the book's student rocket by 9.4e-4 at most (its second
+mode at lift-off) and the distributed data folders by 1.0e-3 at most
+(data/lar12004_sample's third mode): a factor of 2 inside the tolerance; 60
+stations move the student rocket by 4.5e-3 and warn.
 
 Times.  By default the grid runs from the first time with a positive speed to
 apogee (the highest stored altitude): the rocket flies nose first there, and
@@ -60,7 +73,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._numerics import is_real
-from .errors import VehicleDataError
+from .errors import AccuracyWarning, VehicleDataError
 from .flutter import GAMMA_AIR, FinPlanform, flutter_margin
 from .io.ork import FlightHistory, OrkRocket, to_distributed
 from .model import lumped_uniform
@@ -68,12 +81,16 @@ from .stability.evaluate import evaluate
 from .structure import modes_under_thrust
 
 __all__ = [
+    "MESH_TOLERANCE",
     "N_MODES",
     "N_STATIONS",
     "N_TIMES",
     "AlongFlight",
     "along_flight",
+    "coarse_mesh_message",
     "fin_planforms",
+    "percent",
+    "relative_change",
 ]
 
 #: Default stations of the lumped mesh at each time.
@@ -82,6 +99,9 @@ N_STATIONS = 120
 N_TIMES = 40
 #: Default number of elastic modes.
 N_MODES = 3
+#: Largest relative change of a reported number under a doubled mesh that
+#: passes without an AccuracyWarning (the module's "Accuracy").
+MESH_TOLERANCE = 2e-3
 
 _FINS = ("trapezoidfinset", "ellipticalfinset", "freeformfinset")
 
@@ -129,8 +149,13 @@ class AlongFlight:
     n_stations : int
         Stations of the lumped mesh actually solved.
     mesh_check : dict
-        At the time of highest q: the relative change of the first frequency,
-        of the flexible margin and of q_div when the mesh is doubled.
+        At the time of highest q (``t_s``), the mesh (``n_stations``) and the
+        doubled one (``n_stations_fine``): the relative change
+        :func:`relative_change` of the first frequency (``omega_1``), of each
+        frequency (``omega``, a list), of the flexible margin
+        (``flexible_margin``), of q_div (``q_div``) and of q/q_div
+        (``q_over_q_div``) when the mesh is doubled, and ``tolerance``
+        (:data:`MESH_TOLERANCE`); empty if not checked.
     stored : dict of ndarray
         OpenRocket's own values at the same times, where the history stores
         them (NaN elsewhere): ``mass`` [kg], ``x_cg`` and ``x_cp`` [m from the
@@ -216,6 +241,95 @@ def fin_planforms(rocket: OrkRocket) -> list[FinPlanform]:
             )
         )
     return out
+
+
+def relative_change(coarse: ArrayLike, fine: ArrayLike) -> float | None:
+    """The largest relative change |coarse - fine| / |fine| of a quantity.
+
+    Parameters
+    ----------
+    coarse, fine : array_like
+        The quantity on a mesh and on the doubled mesh (any unit, the same).
+
+    Returns
+    -------
+    float or None
+        The change (dimensionless); None where the quantity exists on neither
+        mesh (NaN on both: no divergence, not a real mode), ``inf`` where it
+        exists on one mesh only.
+    """
+    a, b = np.asarray(coarse, float), np.asarray(fine, float)
+    fa, fb = np.isfinite(a), np.isfinite(b)
+    if not (fa.any() or fb.any()):
+        return None
+    if not (np.array_equal(fa, fb) and fa.all()):
+        return math.inf
+    return float(np.max(np.abs(a - b) / np.maximum(np.abs(b), 1e-300)))
+
+
+def percent(change: float) -> str:
+    """A relative change as the warnings quote it: "0.45 %", "25 %", "106 %"
+    (two significant digits, whole percents from 100 %)."""
+    p = 100.0 * change
+    return f"{p:.2g} %" if p < 99.5 else f"{p:.0f} %"
+
+
+def coarse_mesh_message(
+    source: str,
+    changes: dict,
+    n_stations: int,
+    n_stations_fine: int,
+    where: str = "",
+    tolerance: float = MESH_TOLERANCE,
+) -> str | None:
+    """The one-line warning for a mesh too coarse for the numbers reported.
+
+    Parameters
+    ----------
+    source : str
+        What was solved (a file or folder), named first.
+    changes : dict
+        Label of a reported number -> its relative change under the doubled
+        mesh (:func:`relative_change`), a float, None, or a list of them (one
+        per mode: the worst is quoted, with its mode number).
+    n_stations, n_stations_fine : int
+        The mesh and the doubled one.
+    where : str
+        Where the numbers were checked (e.g. " at t = 3.41 s, highest q").
+    tolerance : float
+        Largest relative change that passes (default :data:`MESH_TOLERANCE`).
+
+    Returns
+    -------
+    str or None
+        The message, each number over ``tolerance`` with its change in
+        percent (:func:`percent`); None when every change is within
+        ``tolerance``.
+    """
+    parts = []
+    for label, v in changes.items():
+        vals = list(v) if isinstance(v, list | tuple) else [v]
+        known = [(x, i) for i, x in enumerate(vals, start=1) if x is not None]
+        if not known:
+            continue
+        worst, mode = max(known)
+        if not worst > tolerance:
+            continue
+        if math.isinf(worst):
+            parts.append(f"{label} (exists on one mesh only)")
+        elif len(vals) > 1:
+            parts.append(f"{label} by up to {percent(worst)} (mode {mode})")
+        else:
+            parts.append(f"{label} by {percent(worst)}")
+    if not parts:
+        return None
+    moved = parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
+    return (
+        f"{source}: the lumped mesh of {n_stations} stations is too coarse"
+        f"{where}: the doubled mesh ({n_stations_fine} stations) moves {moved} "
+        f"(tolerance {percent(tolerance)}); give more stations "
+        "(n_stations=, lvlib report --stations N)"
+    )
 
 
 def _default_times(fl: FlightHistory, n: int) -> np.ndarray:
@@ -315,7 +429,7 @@ def along_flight(
         Elastic modes reported.
     mesh_check : bool
         Solve the time of highest q again on the doubled mesh and report the
-        change (default True).
+        change (default True; the result's ``mesh_check``).
     progress : callable, optional
         Called as ``progress(i, n)`` after each time.
 
@@ -330,6 +444,13 @@ def along_flight(
         If the history lacks a column needed (motor mass, Mach number, air
         density and speed), a time lies outside it, or a fin material has no
         shear modulus.
+
+    Warns
+    -----
+    AccuracyWarning
+        When the doubled mesh moves a frequency, q/q_div or the flexible
+        margin at the time of highest q by more than :data:`MESH_TOLERANCE`
+        (the message quotes each change, as ``mesh_check`` holds it).
     """
     fl = flight if isinstance(flight, FlightHistory) else rocket.flight(flight)
     for name in ("motor_mass", "mach", "velocity", "air_density"):
@@ -390,25 +511,38 @@ def along_flight(
         m[ok] = flutter_margin(fin, p[ok], col["mach"][ok])
         fm = np.fmin(fm, m)
     check = {}
+    mesh_note = None
     if mesh_check and ts.size:
         k = int(np.argmax(q))
         fine = _one(rocket, fl, ts[k], 2 * n_stations, n_modes)
         coarse = rows[k]
-
-        def rel(a, b):
-            a, b = np.asarray(a, float), np.asarray(b, float)
-            if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
-                return None
-            return float(np.max(np.abs(a - b) / np.maximum(np.abs(b), 1e-300)))
-
+        rel = relative_change
+        omega = [rel(a, b) for a, b in zip(coarse["omega"], fine["omega"], strict=True)]
+        qk = coarse["q"]
         check = {
             "t_s": float(ts[k]),
             "n_stations": coarse["n"],
             "n_stations_fine": fine["n"],
-            "omega_1": rel(coarse["omega"][0], fine["omega"][0]),
+            "omega_1": omega[0] if omega else None,
             "flexible_margin": rel(coarse["flexible_m"], fine["flexible_m"]),
             "q_div": rel(coarse["q_div"], fine["q_div"]),
+            "omega": omega,
+            "q_over_q_div": rel(qk / coarse["q_div"], qk / fine["q_div"]),
+            "tolerance": MESH_TOLERANCE,
         }
+        mesh_note = coarse_mesh_message(
+            rocket.source,
+            {
+                "the bending frequencies": omega,
+                "q/q_div": check["q_over_q_div"],
+                "the flexible margin": check["flexible_margin"],
+            },
+            coarse["n"],
+            fine["n"],
+            f" at t = {ts[k]:.3g} s (highest q)",
+        )
+        if mesh_note is not None:
+            warnings.warn(mesh_note, AccuracyWarning, stacklevel=2)
     stored = {}
     for name in ("mass", "x_cg", "x_cp", "stability_margin"):
         v = getattr(fl, name)
@@ -445,6 +579,8 @@ def along_flight(
             "(stage separation is not modelled)"
         )
     notes += warned
+    if mesh_note is not None:
+        notes.append(f"warning: {mesh_note}")
     return AlongFlight(
         vehicle=rocket.name,
         source=rocket.source,

@@ -20,7 +20,13 @@ import pytest
 
 from lvlib import cli
 from lvlib.io.ork import read_ork
-from lvlib.rocket_report import FLIGHT_KEYS, SUMMARY_KEYS, build_report
+from lvlib.rocket_report import (
+    FLIGHT_KEYS,
+    MESH_CHECK_FLIGHT_KEYS,
+    MESH_CHECK_KEYS,
+    SUMMARY_KEYS,
+    build_report,
+)
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import test_trajectory as tt  # noqa: E402
@@ -37,7 +43,8 @@ def built(tmp_path_factory):
 
 
 def test_json_keys_are_exactly_the_issues(built):
-    """Issue 19 lists the keys of the object and of each flight entry."""
+    """Issue 19 lists the keys of the object and of each flight entry; the
+    accuracy of the mesh (``mesh_check``) is an addition at the end."""
     _, s, _ = built
     assert tuple(s) == SUMMARY_KEYS
     assert SUMMARY_KEYS == (
@@ -48,7 +55,10 @@ def test_json_keys_are_exactly_the_issues(built):
         "x_cp_rigid_from_nose_m",
         "omega_rad_s",
         "flight",
+        "mesh_check",
     )
+    assert tuple(s["mesh_check"]) == MESH_CHECK_KEYS
+    assert tuple(s["mesh_check"]["flight"]) == MESH_CHECK_FLIGHT_KEYS
     assert len(s["flight"]) == 6
     for f in s["flight"]:
         assert tuple(f) == FLIGHT_KEYS
