@@ -172,3 +172,42 @@ def test_modes_default_fits_a_small_vehicle(tmp_path):
     r = run("modes", d, "--json")
     assert r.returncode == 0, r.stderr
     assert len(json.loads(r.stdout)["omega_rad_s"]) == 1
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["--lar12004", "--model", "cg"],
+        ["--model", "cg", "--lar12004"],
+        ["--model", "lar12004", "--lar12004"],
+    ],
+)
+def test_lar12004_and_model_together_are_one_error(args, capsys):
+    """--lar12004 is --model lar12004: giving both (in either order, even
+    agreeing) is one line 'lvlib: error: argument ...: not allowed with
+    argument ...', exit 2, nothing on stdout (it was the last one silently
+    winning)."""
+    assert main(["stability", str(ROOT / "data" / "ram3"), *args]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.count("\n") == 1
+    assert err.startswith("lvlib: error: argument --")
+    assert "not allowed with argument" in err
+
+
+def test_lar12004_flag_is_the_lar12004_model(capsys):
+    """Alone, --lar12004 gives exactly --model lar12004's answer, and it is
+    not the default pull-up model's (data/lar12004_sample: with its
+    crossflow the axial loads' direction moves q_div by about 1 %)."""
+    d = str(ROOT / "data" / "lar12004_sample")
+    got = {}
+    for key, args in (
+        ("flag", ["--lar12004"]),
+        ("model", ["--model", "lar12004"]),
+        ("default", []),
+    ):
+        assert main(["stability", d, "--json", *args]) == 0
+        got[key] = json.loads(capsys.readouterr().out)
+    assert got["flag"] == got["model"]
+    assert got["flag"]["q_div_Pa"] != pytest.approx(
+        got["default"]["q_div_Pa"], rel=1e-3
+    )

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import math
 import sys
+import warnings
 from dataclasses import replace
 from pathlib import Path
 
@@ -54,6 +55,7 @@ from lvlib.flutter import GAMMA_AIR
 from lvlib.io.ork import read_ork, to_distributed
 from lvlib.model import lumped_uniform
 from lvlib.trajectory import along_flight, fin_planforms
+from lvlib.verification import fem_free_free_modes
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import ork_writer as w  # noqa: E402
@@ -220,15 +222,68 @@ def test_flexible_margin_and_divergence(run):
 
 
 def test_frequencies_without_thrust_are_the_free_free_modes(run):
-    """In the coast (thrust 0) the frequencies under thrust are the free-free
-    bending frequencies of the same lumped vehicle, found by lvlib's modes
-    solver (an independent path: the flexibility eigenproblem of
-    structure.modes, not the follower-force pencil of structure.thrust)."""
+    """In the coast (thrust 0) the frequencies along the flight are the
+    free-free bending frequencies of the same 80-station lumped vehicle.
+    along_flight gets them from modes_under_thrust, which at T = 0 is
+    structure.modes' flexibility eigenproblem (influence coefficients); the
+    answer here comes from the finite-element model instead
+    (lvlib.verification.fem_free_free_modes: beam elements, static
+    condensation, nothing of the influence coefficients), an independent
+    formulation of the same discrete problem, so the two agree to round-off
+    (1e-8 relative: the accuracy contract of the frequencies)."""
     r, a, _ = run
     i = int(np.flatnonzero(a.thrust == 0)[0])
     dv = to_distributed(r, time=float(a.t[i]))
-    md = lvlib.free_free_modes(lumped_uniform(dv, 80), 3)
-    np.testing.assert_allclose(a.omega[i], md.omega, rtol=1e-8)
+    fem = fem_free_free_modes(lumped_uniform(dv, 80), 3)
+    np.testing.assert_allclose(a.omega[i], fem.omega, rtol=1e-8)
+
+
+def test_along_flight_against_the_continuous_limit(run):
+    """At the time of highest q (a coast time: no thrust), along_flight's
+    q_div, flexible margin and three frequencies against lvlib.divergence,
+    lvlib.static_margin and lvlib.free_free_modes of the distributed vehicle
+    of that moment (to_distributed(rocket, time=t)) in their continuous
+    limit: Richardson extrapolation over meshes through the tables'
+    breakpoints (DistributedVehicle.lumped), another mesh family than
+    along_flight's one uniform mesh, each with its own error estimate.
+
+    The tolerance is the stated mesh error, not tuned: the lumped method
+    converges as h^2, so the error of the 80-station answer is about 4/3 of
+    the change under a doubled mesh that along_flight states (mesh_check, at
+    this very time), plus the continuous limit's estimated error; both are
+    asymptotic estimates, not bounds (README, Accuracy: the true error is up
+    to twice the estimate), hence the factor 2.  Measured: q_div 2.1e-4 off
+    (tolerance 4.5e-4), the margin 3.5e-6 (8.3e-6), omega_3 4.1e-3 (7.9e-3);
+    q_div 50 % high (a mutation of trajectory.py) fails here.
+    """
+    r, a, _ = run
+    k = int(np.argmax(a.q))
+    mc = a.mesh_check
+    assert mc["t_s"] == a.t[k] and a.thrust[k] == 0.0 and a.q[k] > 1e3
+    dv = to_distributed(r, time=float(a.t[k]))
+
+    def tol(change, estimate, value):
+        return 2.0 * (4.0 / 3.0 * change + abs(estimate / value))
+
+    div = lvlib.divergence(dv)
+    err = abs(a.q_div[k] - div.q_div) / div.q_div
+    assert err <= tol(mc["q_div"], div.error_estimate["q_div_Pa"], div.q_div)
+    sm = lvlib.static_margin(dv, q=float(a.q[k]))
+    flexible = a.static_margin_flexible[k] * a.reference_diameter  # [m]
+    err = abs(flexible - sm.flexible) / abs(sm.flexible)
+    est = sm.error_estimate["flexible_m"]
+    assert err <= tol(mc["flexible_margin"], est, sm.flexible)
+    # the report quotes q/q_div: q over the independent q_div, to the same
+    assert a.q_over_q_div[k] == pytest.approx(
+        a.q[k] / div.q_div, rel=tol(mc["q_over_q_div"], 0.0, 1.0)
+    )
+    with warnings.catch_warnings():  # its rtol of 1e-8 is not the point here
+        warnings.simplefilter("ignore", lvlib.AccuracyWarning)
+        md = lvlib.free_free_modes(dv, 3)
+    for j in range(3):
+        err = abs(a.omega[k, j] - md.omega[j]) / md.omega[j]
+        est = md.error_estimate["omega_rad_s"][j]
+        assert err <= tol(mc["omega"][j], est, md.omega[j]), j
 
 
 def test_critical_thrust_margin_only_under_thrust(run):
