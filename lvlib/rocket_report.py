@@ -889,8 +889,9 @@ def _folder_accuracy(vehicle, mc: dict | None, message: str | None) -> str:
     if mc is None:
         return (
             "<p>Accuracy: the folder's stations are the model (a lumped "
-            "vehicle): the numbers are its exact solution, no mesh to "
-            "refine.</p>"
+            "vehicle): no mesh to refine; the numbers are those of "
+            "<code>lvlib modes</code> and <code>lvlib stability</code>, to "
+            "their accuracy contract (README, Accuracy).</p>"
         )
     f = mc["flight"] or {}
     text = (
