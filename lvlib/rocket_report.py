@@ -210,7 +210,8 @@ def _along_check(along: AlongFlight | None) -> dict | None:
 
 
 def _liftoff_message(source: str, check: dict | None) -> str | None:
-    """The warning for the lift-off (or folder) frequencies' mesh, if any."""
+    """The warning when the doubled mesh moves the lift-off frequencies by
+    more than the tolerance (None otherwise)."""
     if check is None:
         return None
     return coarse_mesh_message(

@@ -41,9 +41,10 @@ change).  Why 2e-3: the coarse mesh's error is then about 4/3 x 2e-3 =
 that ``lvlib report`` quotes in its summary (a half unit of the third digit
 is 5e-4 to 5e-3 of the number; q/q_div is judged against 1/2 and the margins
 in calibers to hundredths, which three digits cover); the page's 4-digit
-tables may be off by a few units in their last digit.  The default mesh of
-120 stations moves the book's student rocket by 9.4e-4 at most (its second
-mode at lift-off) and the distributed data folders by 1.0e-3 at most
+tables may be off by a few units in their last digit.  Measured on the
+default mesh of 120 stations: the book's student rocket moves by 9.4e-4 at
+most (its second mode, at lift-off; 8.8e-4 at the highest q of a 5-time
+grid), the distributed data folders by 1.0e-3 at most
 (data/lar12004_sample's third mode): a factor of 2 inside the tolerance; 60
 stations move the student rocket by 4.5e-3 and warn.
 
