@@ -412,6 +412,7 @@ table{border-collapse:collapse;font-size:.9rem;margin:.5rem 0;display:block;
 th,td{border:1px solid #bbb;padding:.2rem .45rem;text-align:right}
 th{background:#eee}td.l,th.l{text-align:left}
 .note{color:#333;font-size:.95rem}
+p,li{overflow-wrap:break-word}
 """
 
 
