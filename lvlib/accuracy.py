@@ -32,6 +32,7 @@ __all__ = [
     "FLIGHT_CONTINUOUS_RTOL",
     "FREQUENCY_RTOL",
     "LOST_RTOL",
+    "MESH_TOLERANCE",
     "SHAPE_LOST",
     "SHAPE_RTOL",
     "STABILITY_RTOL",
@@ -60,3 +61,9 @@ STABILITY_RTOL = 1e-9
 CONTINUOUS_RTOL = 1e-8
 #: Default relative tolerance of the continuous limit of the flight quantities.
 FLIGHT_CONTINUOUS_RTOL = 1e-6
+#: Largest relative change of a number ``lvlib report`` quotes under a doubled
+#: mesh that passes without an AccuracyWarning: the report rounds to three
+#: significant digits, and the coarse mesh's error is about 4/3 of the change
+#: (second order), so beyond 2e-3 the third digit is no longer sure
+#: (:mod:`lvlib.trajectory`, "Accuracy").
+MESH_TOLERANCE = 2e-3

@@ -148,7 +148,7 @@ def mesh_check_summary(
     Every change is :func:`lvlib.trajectory.relative_change`: |coarse - fine|
     / |fine| between the mesh solved and the doubled one (dimensionless); the
     coarse mesh's own error is about 4/3 of it (h^2 convergence).  A change
-    over ``tolerance`` (:data:`lvlib.trajectory.MESH_TOLERANCE`, 2e-3; why:
+    over ``tolerance`` (:data:`lvlib.accuracy.MESH_TOLERANCE`, 2e-3; why:
     :mod:`lvlib.trajectory`, "Accuracy") comes with an AccuracyWarning that
     quotes it.
 
@@ -966,7 +966,7 @@ def build_report(
     -----
     AccuracyWarning
         When the doubled mesh moves a reported number by more than
-        :data:`lvlib.trajectory.MESH_TOLERANCE` (the JSON's ``mesh_check``
+        :data:`lvlib.accuracy.MESH_TOLERANCE` (the JSON's ``mesh_check``
         holds each change the message quotes).
     """
     p = Path(path)

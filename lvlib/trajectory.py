@@ -34,7 +34,7 @@ time of highest q, how much the answers move when the mesh is doubled
 (:attr:`AlongFlight.mesh_check`): the lumped method converges as h^2, so the
 error of the coarse mesh is about 4/3 of that change.  When the doubled mesh
 moves a reported number (a bending frequency, q/q_div, the flexible margin)
-by more than :data:`MESH_TOLERANCE` (2e-3 relative), :func:`along_flight`
+by more than :data:`lvlib.accuracy.MESH_TOLERANCE` (2e-3 relative), :func:`along_flight`
 warns (:class:`~lvlib.errors.AccuracyWarning`, naming each number and its
 change).  Why 2e-3: the coarse mesh's error is then about 4/3 x 2e-3 =
 2.7e-3 or more, and the numbers no longer hold the three significant digits
@@ -74,6 +74,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._numerics import is_real
+from .accuracy import MESH_TOLERANCE
 from .errors import AccuracyWarning, VehicleDataError
 from .flutter import GAMMA_AIR, FinPlanform, flutter_margin
 from .io.ork import FlightHistory, OrkRocket, to_distributed
@@ -100,9 +101,6 @@ N_STATIONS = 120
 N_TIMES = 40
 #: Default number of elastic modes.
 N_MODES = 3
-#: Largest relative change of a reported number under a doubled mesh that
-#: passes without an AccuracyWarning (the module's "Accuracy").
-MESH_TOLERANCE = 2e-3
 
 _FINS = ("trapezoidfinset", "ellipticalfinset", "freeformfinset")
 
