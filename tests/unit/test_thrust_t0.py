@@ -9,24 +9,10 @@ forward end positive).  Under thrust the shapes keep that sign rule.
 
 The heavy-mass variant (ram3 with station 5 a 1e8 times heavier) is checked
 against an independent answer: the same discrete model in 80-digit decimal
-arithmetic, sharing no code with lvlib.  The influence coefficients of the
-beam clamped at station 0 are
-
-    sigma_rn = beta(x_a) - (x_a + x_b) mu(x_a) + x_a x_b eta(x_a)
-               + sum_j kappa_j (x_r - c_j)(x_n - c_j) [x_r, x_n > c_j],
-
-a = min(r, n), b = max(r, n), with eta, mu, beta the integrals of 1, s, s^2
-over EI(s) from station 0.  On an interval [a, a + h] where EI is linear,
-EI = e_a + g t (t = s - a, g = (e_b - e_a) / h, L = ln(e_b / e_a)):
-
-    int t^0 / EI = L / g,
-    int t^1 / EI = [(e_b - e_a) - e_a L] / g^2,
-    int t^2 / EI = [(e_b^2 - e_a^2) / 2 - 2 e_a (e_b - e_a) + e_a^2 L] / g^3
-
-(substitute u = e_a + g t), and h^(j+1) / ((j+1) e_a) where g = 0.  The
-elastic eigenvalues lambda = 1 / omega^2 are those of the symmetric
-H = M^1/2 Pi sigma Pi^T M^1/2 (Pi = I - R (R^T M R)^-1 R^T M, R = [1, x -
-x_cg]) with z = M^1/2 y.  For a computed mode y, the Rayleigh quotient
+arithmetic, sharing no code with lvlib (tests/reference/decimal_modes.py,
+which derives it: the influence coefficients' closed forms and
+H = M^1/2 Pi sigma Pi^T M^1/2, whose eigenvalues are lambda = 1 / omega^2,
+with z = M^1/2 y).  For a computed mode y, the Rayleigh quotient
 r = z^T H z / z^T z and the residual rho = ||H z - r z|| / ||z|| bound the
 eigenvalue (Kato-Temple: |lambda - r| <= rho^2 / delta, delta the gap to the
 rest of the spectrum) and the vector (Davis-Kahan: sin angle <= rho /
@@ -43,6 +29,7 @@ from decimal import Decimal, localcontext
 
 import numpy as np
 import pytest
+from reference.decimal_modes import count_above, exact_model
 
 import lvlib
 from lvlib import Vehicle, free_free_modes, modes_under_thrust
@@ -205,94 +192,6 @@ def test_one_test_of_real_for_the_report():
 # -- the heavy-mass variant against 80 digits ----------------------------
 
 
-def _decimal_h(v: Vehicle):
-    """H (nested lists of Decimal), sqrt(m) and m of the step or linear EI
-    vehicle, in the current decimal context (module docstring)."""
-    D = Decimal
-    x0 = D(float(v.x[0]))
-    x = [D(float(t)) - x0 for t in v.x]
-    m = [D(float(t)) for t in v.mass]
-    tx = [D(float(t)) - x0 for t in v.ei_x]
-    ei = [D(float(t)) for t in v.ei]
-    jc = [D(float(t)) - x0 for t in v.joint_x]
-    jk = [D(float(t)) for t in v.joint_kappa]
-    p = len(x)
-    grid = sorted(set(x) | {t for t in tx if 0 < t < x[-1]})
-    acc = [D(0)] * 3
-    at = {grid[0]: acc}
-    for a, b in zip(grid[:-1], grid[1:], strict=True):
-        h = b - a
-        if v.interpolation == "step":
-            e = ei[max(i for i, t in enumerate(tx) if t <= a)]
-            ea = eb = e
-        else:  # linear between rows k, k + 1 (extrapolated past the ends)
-            k = min(max(sum(1 for t in tx[1:-1] if t <= a), 0), len(tx) - 2)
-            t0, t1, e0, e1 = tx[k], tx[k + 1], ei[k], ei[k + 1]
-            ea = e0 + (e1 - e0) * (a - t0) / (t1 - t0)
-            eb = e0 + (e1 - e0) * (b - t0) / (t1 - t0)
-        g = (eb - ea) / h
-        if abs(eb - ea) <= D("1e-30") * ea:
-            j = [h / ea, h * h / 2 / ea, h**3 / 3 / ea]
-        else:
-            L = (eb / ea).ln()
-            j = [
-                L / g,
-                ((eb - ea) - ea * L) / g**2,
-                ((eb * eb - ea * ea) / 2 - 2 * ea * (eb - ea) + ea * ea * L) / g**3,
-            ]
-        # int s^i / EI over [a, b] with s = a + t
-        acc = [
-            acc[0] + j[0],
-            acc[1] + a * j[0] + j[1],
-            acc[2] + a * a * j[0] + 2 * a * j[1] + j[2],
-        ]
-        at[b] = acc
-    eta, mu, beta = ([at[t][i] for t in x] for i in range(3))
-
-    def sigma(r, n):
-        a, b = min(r, n), max(r, n)
-        s = beta[a] - (x[a] + x[b]) * mu[a] + x[a] * x[b] * eta[a]
-        for c, kap in zip(jc, jk, strict=True):
-            if x[r] > c and x[n] > c:
-                s += kap * (x[r] - c) * (x[n] - c)
-        return s
-
-    S = [[sigma(r, n) for n in range(p)] for r in range(p)]
-    M = sum(m)
-    xbar = sum(mi * xi for mi, xi in zip(m, x, strict=True)) / M
-    d = [xi - xbar for xi in x]
-    J = sum(mi * di * di for mi, di in zip(m, d, strict=True))
-    Pi = [
-        [(1 if r == n else 0) - m[n] / M - d[r] * m[n] * d[n] / J for n in range(p)]
-        for r in range(p)
-    ]
-    PS = [
-        [sum(Pi[r][i] * S[i][n] for i in range(p)) for n in range(p)] for r in range(p)
-    ]
-    sq = [mi.sqrt() for mi in m]
-    H = [
-        [sq[r] * sum(PS[r][i] * Pi[n][i] for i in range(p)) * sq[n] for n in range(p)]
-        for r in range(p)
-    ]
-    return H, sq, m
-
-
-def _above(H, s) -> int:
-    """How many eigenvalues of H exceed s: the positive pivots of the LDL^T
-    of H - s I (Sylvester's law of inertia)."""
-    p = len(H)
-    A = [[H[i][j] - (s if i == j else 0) for j in range(p)] for i in range(p)]
-    count = 0
-    for k in range(p):
-        piv = A[k][k]
-        count += piv > 0
-        for i in range(k + 1, p):
-            f = A[i][k] / piv
-            for j in range(k + 1, p):
-                A[i][j] -= f * A[k][j]
-    return count
-
-
 def test_heavy_station_zero_thrust_against_80_digits():
     """ram3 with station 5 1e8 times heavier (the variant on which the dense
     follower-force solve lost 6.3e-8 in frequency, unflagged, before zero
@@ -304,7 +203,8 @@ def test_heavy_station_zero_thrust_against_80_digits():
     mt = modes_under_thrust(v, 0.0, k + 1)  # one more, for the gap of mode k
     with localcontext() as ctx:
         ctx.prec = 80
-        H, sq, m = _decimal_h(v)
+        exact = exact_model(v)
+        H, sq = exact.H, exact.sq
         p = len(H)
         r, rho, znorm = [], [], []
         for y in mt.deflection:
@@ -330,4 +230,4 @@ def test_heavy_station_zero_thrust_against_80_digits():
             dy = 2 * res[i] / gap * float(znorm[i]) / np.array([float(t) for t in sq])
             assert dy.max() <= SHAPE_RTOL
             # exactly i + 1 eigenvalues above lambda_i (1 - 1e-6): none missed
-            assert _above(H, r[i] * (1 - Decimal("1e-6"))) == i + 1
+            assert count_above(H, r[i] * (1 - Decimal("1e-6"))) == i + 1

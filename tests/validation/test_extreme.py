@@ -2,25 +2,26 @@
 huge scales (issue 10, items A4-A8 and B2).
 
 The independent answer is the same discrete model (step EI, joints) solved in
-60-digit decimal arithmetic: the influence coefficients from their closed
-forms, H = M^1/2 Pi sigma Pi^T M^1/2 by exact products, its eigenpairs by
-cyclic Jacobi rotations, slopes theta_0 + rho F and moments sum F (x - x_s)
-summed directly.  At 60 digits none of the cancellations that limit double
-precision matter, so the reference is exact to far below the contract.  The
-library's dense (eigh), Lanczos and sparse finite-element paths must agree
-with it within the accuracy contract of :func:`lvlib.free_free_modes`, or say
-so with an AccuracyWarning naming the mode.
+60-digit decimal arithmetic (tests/reference/decimal_modes.py): the influence
+coefficients from their closed forms, H = M^1/2 Pi sigma Pi^T M^1/2 by exact
+products, its eigenpairs by cyclic Jacobi rotations, slopes theta_0 + rho F
+and moments sum F (x - x_s) summed directly.  At 60 digits none of the
+cancellations that limit double precision matter, so the reference is exact
+to far below the contract.  The library's dense (eigh), Lanczos and sparse
+finite-element paths must agree with it within the accuracy contract of
+:func:`lvlib.free_free_modes`, or say so with an AccuracyWarning naming the
+mode.
 """
 
 from __future__ import annotations
 
 import warnings
 from dataclasses import replace
-from decimal import Decimal, localcontext
 from pathlib import Path
 
 import numpy as np
 import pytest
+from reference.decimal_modes import reference_modes
 from strategies import flagged_modes
 
 import lvlib
@@ -28,126 +29,6 @@ from lvlib import AccuracyWarning, Vehicle, VehicleDataError, free_free_modes
 
 DATA = Path(__file__).resolve().parents[2] / "data"
 FREQ_RTOL, SHAPE_RTOL = 1e-8, 1e-6  # the contract (lvlib.structure.modes)
-
-
-def reference_modes(v: Vehicle, k: int, digits: int = 60):
-    """omega, y, slope, moment (k modes, ascending) in `digits`-digit
-    arithmetic for a step-EI vehicle (see the module docstring)."""
-    with localcontext() as ctx:
-        ctx.prec = digits
-        D = Decimal
-        x = [D(float(t)) - D(float(v.x[0])) for t in v.x]
-        m = [D(float(t)) for t in v.mass]
-        tx = [D(float(t)) - D(float(v.x[0])) for t in v.ei_x]
-        ei = [D(float(t)) for t in v.ei]
-        jc = [D(float(t)) - D(float(v.x[0])) for t in v.joint_x]
-        jk = [D(float(t)) for t in v.joint_kappa]
-        p = len(x)
-        grid = sorted(set(x) | {t for t in tx if 0 < t < x[-1]})
-        eta, mu, beta, acc = {}, {}, {}, [D(0)] * 3
-        eta[grid[0]] = mu[grid[0]] = beta[grid[0]] = D(0)
-        for a, b in zip(grid[:-1], grid[1:], strict=True):
-            e = ei[max(i for i, t in enumerate(tx) if t <= a)]
-            acc = [
-                acc[0] + (b - a) / e,
-                acc[1] + (b * b - a * a) / 2 / e,
-                acc[2] + (b**3 - a**3) / 3 / e,
-            ]
-            eta[b], mu[b], beta[b] = acc
-        et, mt, bt = ([d[t] for t in x] for d in (eta, mu, beta))
-
-        def sigma(r, n):
-            r, n = min(r, n), max(r, n)
-            s = bt[r] - (x[n] + x[r]) * mt[r] + x[n] * x[r] * et[r]
-            for c, kap in zip(jc, jk, strict=True):
-                if x[r] > c and x[n] > c:
-                    s += kap * (x[r] - c) * (x[n] - c)
-            return s
-
-        def rho(r, n):
-            s = x[n] * et[r] - mt[r] if r <= n else x[n] * et[n] - mt[n]
-            for c, kap in zip(jc, jk, strict=True):
-                if x[r] > c and x[n] > c:
-                    s += kap * (x[n] - c)
-            return s
-
-        S = [[sigma(r, n) for n in range(p)] for r in range(p)]
-        M = sum(m)
-        xbar = sum(mi * xi for mi, xi in zip(m, x, strict=True)) / M
-        d = [xi - xbar for xi in x]
-        J = sum(mi * di * di for mi, di in zip(m, d, strict=True))
-        # Pi = I - R W^T, R = [1, d], W = [m/M, m d/J]
-        Pi = [
-            [(1 if r == n else 0) - m[n] / M - d[r] * m[n] * d[n] / J for n in range(p)]
-            for r in range(p)
-        ]
-        PS = [
-            [sum(Pi[r][i] * S[i][n] for i in range(p)) for n in range(p)]
-            for r in range(p)
-        ]
-        sq = [mi.sqrt() for mi in m]
-        H = [
-            [
-                sq[r] * sum(PS[r][i] * Pi[n][i] for i in range(p)) * sq[n]
-                for n in range(p)
-            ]
-            for r in range(p)
-        ]
-        lam, V = _jacobi(H, D(10) ** (-digits + 2))
-        order = sorted(range(p), key=lambda i: -lam[i])[:k]
-        out = []
-        for i in order:
-            w2 = 1 / lam[i]
-            y = [V[r][i] / sq[r] for r in range(p)]
-            big = max(y, key=abs)
-            # the library's convention: forward end positive, or the largest
-            # deflection where the forward end is below 1e-9 of it
-            ref_ = y[-1] if abs(y[-1]) > D("1e-9") * abs(big) else big
-            s = (1 if ref_ > 0 else -1) / abs(big)
-            y = [yi * s for yi in y]
-            F = [w2 * mi * yi for mi, yi in zip(m, y, strict=True)]
-            sF = [sum(S[r][n] * F[n] for n in range(p)) for r in range(p)]
-            a = sum(mi * si for mi, si in zip(m, sF, strict=True)) / M
-            b = sum(mi * xi * si for mi, xi, si in zip(m, x, sF, strict=True)) / M
-            theta0 = (xbar * a - b) / (J / M)
-            slope = [theta0 + sum(rho(r, n) * F[n] for n in range(p)) for r in range(p)]
-            mom = [
-                sum(F[r] * (x[r] - x[s_]) for r in range(s_ + 1, p)) for s_ in range(p)
-            ]
-            out.append((w2.sqrt(), y, slope, mom))
-    f = lambda j: np.array([[float(t) for t in o[j]] for o in out])  # noqa: E731
-    return np.array([float(o[0]) for o in out]), f(1), f(2), f(3)
-
-
-def _jacobi(A, tol):
-    """Eigenvalues and eigenvectors (columns) of a symmetric matrix by
-    cyclic Jacobi rotations, in the current decimal context."""
-    n = len(A)
-    A = [row[:] for row in A]
-    V = [[Decimal(1 if i == j else 0) for j in range(n)] for i in range(n)]
-    for _ in range(60):
-        off = sum(A[i][j] ** 2 for i in range(n) for j in range(n) if i != j)
-        scale = sum(A[i][i] ** 2 for i in range(n))
-        if off <= tol * tol * scale:
-            break
-        for p_ in range(n - 1):
-            for q in range(p_ + 1, n):
-                if A[p_][q] == 0:
-                    continue
-                th = (A[q][q] - A[p_][p_]) / (2 * A[p_][q])
-                t = (1 if th >= 0 else -1) / (abs(th) + (th * th + 1).sqrt())
-                c = 1 / (t * t + 1).sqrt()
-                s = t * c
-                for k in range(n):
-                    akp, akq = A[k][p_], A[k][q]
-                    A[k][p_], A[k][q] = c * akp - s * akq, s * akp + c * akq
-                for k in range(n):
-                    apk, aqk = A[p_][k], A[q][k]
-                    A[p_][k], A[q][k] = c * apk - s * aqk, s * apk + c * aqk
-                for k in range(n):
-                    vkp, vkq = V[k][p_], V[k][q]
-                    V[k][p_], V[k][q] = c * vkp - s * vkq, s * vkp + c * vkq
-    return [A[i][i] for i in range(n)], V
 
 
 def beam(p=12, L=10.0, ei=1e7, mpl=100.0) -> Vehicle:
