@@ -195,6 +195,8 @@ import scipy.linalg
 import scipy.sparse
 import scipy.sparse.linalg
 
+from ..accuracy import FREQUENCY_RTOL
+from ..errors import AccuracyWarning
 from ..model import Vehicle, nondimensional
 
 __all__ = [
@@ -227,6 +229,10 @@ SHIFT = -0.05
 #: The lowest two eigenvalues are rigid modes if below this fraction of the
 #: first elastic one.
 _RIGID_RTOL = 1e-6
+#: The dense solve is repeated with the shift SHIFT * lambda_1 (the first
+#: elastic eigenvalue found) when the estimate's shift is this many times
+#: smaller in magnitude.
+_RESHIFT = 10.0
 #: Largest relative residual accepted from the sparse eigensolver.
 _RESIDUAL_RTOL = 1e-10
 
@@ -1112,23 +1118,63 @@ def fem_free_free_modes(vehicle: Vehicle, n_modes: int = 3) -> FEMModes:
     -----
     Dense: O(p^3) time and O(p^2) memory, for up to a few hundred stations;
     for more use :func:`sparse_free_free_modes`.  Solved in nondimensional
-    units (L, M, EI_ref = 1).  This is the cross-check solver and makes no
-    accuracy check of its own: mode k loses about
+    units (L, M, EI_ref = 1).  Mode k loses about
     eps (lambda_k - sigma)^2 / (|sigma| lambda_k) relative, which a shift far
-    below the first eigenvalue (a station far heavier than the rest, so that
-    the uniform-beam estimate misses) makes large: with a nose mass 1e10
-    times its neighbours the first frequency is off by 2e-6.
-    :func:`lvlib.free_free_modes` estimates and checks this.
+    below the first eigenvalue makes large: a station far heavier than the
+    rest pins the beam and the uniform-beam estimate misses low (ram3 with
+    station 5 1e8 times heavier: the shift at 3e-10 of lambda_1, the first
+    frequency 6.1e-6 off).  Where the shift is more than 10 times below
+    SHIFT lambda_1, the solve is repeated with the shift SHIFT lambda_1 of
+    the first elastic eigenvalue found (that vehicle: 2.5e-13 from
+    :func:`lvlib.free_free_modes`).  Where the estimate, halved for omega,
+    still exceeds FREQUENCY_RTOL (the tolerance the cross-checks compare at;
+    modes far above a few very low ones, as with one EI segment 1e8 times
+    softer than the rest), an AccuracyWarning names the modes and the
+    estimate (tests/validation/test_fem_shift.py).
     """
     check_n_modes(vehicle, n_modes)
     nd = scaled_vehicle(vehicle)
     scaled, f_omega, length = nd.vehicle, nd.omega_factor, nd.length
-    lam, defl, slope = dense_shifted(scaled, n_modes, SHIFT * lambda_estimate(scaled))
+    sigma = SHIFT * lambda_estimate(scaled)
+    lam, defl, slope = dense_shifted(scaled, n_modes, sigma)
     check_rigid(lam)
+    if SHIFT * lam[2] < _RESHIFT * sigma:
+        # the estimate missed low (a station far heavier than the rest pins
+        # the beam: ram3 with station 5 1e8 times heavier puts the shift at
+        # 3e-10 of lambda_1 and the first frequency 6.1e-6 off); solve again
+        # with the shift at SHIFT times the first eigenvalue found
+        sigma = SHIFT * lam[2]
+        lam, defl, slope = dense_shifted(scaled, n_modes, sigma)
+        check_rigid(lam)
+    _warn_shift_roundoff(vehicle, lam[2:], sigma)
     defl, slope = normalise(defl[:, 2:].T, slope[:, 2:].T)
     return FEMModes(
         omega=np.sqrt(lam[2:]) * f_omega, deflection=defl, slope=slope / length
     )
+
+
+def _warn_shift_roundoff(vehicle: Vehicle, lam: np.ndarray, sigma: float) -> None:
+    """AccuracyWarning where the dense solve's round-off, estimated as
+    eps (lambda_k - sigma)^2 / (2 |sigma| lambda_k) relative on omega_k
+    (8 times the error measured with a heavy station), may exceed
+    FREQUENCY_RTOL, the tolerance its callers compare frequencies at."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        est = np.where(
+            lam > 0,
+            0.5 * np.finfo(float).eps * (lam - sigma) ** 2 / (-sigma * lam),
+            np.inf,
+        )
+    bad = np.flatnonzero(~(est <= FREQUENCY_RTOL))
+    if bad.size:
+        warnings.warn(
+            f"{vehicle.name}: modes {', '.join(str(i + 1) for i in bad)} of "
+            f"the finite-element cross-check may be off by up to "
+            f"{est[bad].max():.1e} relative in frequency (round-off of its "
+            f"shifted dense solve; the cross-checks compare at "
+            f"{FREQUENCY_RTOL:.0e})",
+            AccuracyWarning,
+            stacklevel=3,
+        )
 
 
 def equilibrate(A: np.ndarray, sweeps: int = 6) -> tuple[np.ndarray, np.ndarray]:
