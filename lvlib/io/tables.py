@@ -29,8 +29,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import VehicleDataError
-from ..model.messages import cut, quote
-from .units import REQUIRED, SIGN_RULES, UNITS
+from ..model.messages import SIGN_RULES, cut, quote
+from .units import REQUIRED, UNITS
 
 MAX_LINE = 100_000  # characters in one CSV line (below csv's own field limit)
 MAX_FIELD = 1_000  # characters in one CSV field (a label, a number)

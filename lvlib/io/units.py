@@ -1,4 +1,6 @@
-"""Column headers, their quantities and exact factors to SI; the sign rules.
+"""Column headers, their quantities and exact factors to SI; the columns each
+file requires.  (The sign rules of the quantities are
+:data:`lvlib.model.messages.SIGN_RULES`, which the models check too.)
 
 The unit of a column is part of its header (``x_m``, ``mass_kg`` ...).  The US
 customary headers of the 1960s NASA tables (``x_in``, ``weight_lb``,
@@ -113,23 +115,6 @@ UNITS: dict[str, dict[str, tuple[str, float]]] = {
         "rotary_inertia_kg_m": ("rotary_inertia", 1.0),
         "rotary_inertia_lbs2": ("rotary_inertia", LBF),
     },
-}
-# Sign rules checked on the file's own values, so that the message quotes the
-# number as typed (the same rules hold in SI; _validate checks them again for
-# vehicles built in code).
-SIGN_RULES = {
-    "mass": (lambda v: v > 0, "mass must be > 0"),
-    "ei": (lambda v: v > 0, "EI must be > 0"),
-    "kappa": (lambda v: v >= 0, "kappa must be >= 0"),
-    "cd_s": (lambda v: v >= 0, "C_D S must be >= 0"),
-    "diameter": (lambda v: v >= 0, "the diameter must be >= 0"),
-    "mass_per_length": (lambda v: v >= 0, "the mass per length must be >= 0"),
-    "dcd_s_dx": (lambda v: v >= 0, "dC_D S/dx must be >= 0"),
-    "k1": (lambda v: v >= 0, "K1 must be >= 0"),
-    "k2": (lambda v: v > 0, "K2 must be > 0"),
-    "kga": (lambda v: v > 0, "kappa G A must be > 0"),
-    "pitch_inertia": (lambda v: v >= 0, "the pitch inertia must be >= 0"),
-    "rotary_inertia": (lambda v: v >= 0, "the rotary inertia rho I must be >= 0"),
 }
 REQUIRED = {
     "stations.csv": ("x", "mass"),

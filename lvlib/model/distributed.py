@@ -75,7 +75,7 @@ from dataclasses import KW_ONLY, dataclass, field, replace
 import numpy as np
 
 from ..errors import VehicleDataError
-from .messages import as_typed, typed_position
+from .messages import SIGN_RULES, as_typed, typed_position
 from .vehicle import Vehicle, VehicleBase, validate_joints
 
 __all__ = [
@@ -88,6 +88,18 @@ __all__ = [
 
 #: Half-gap between the two stations of a node at a joint, over the length.
 _JOINT_GAP = 1e-10
+#: The per-row columns of properties.csv besides x (their fields here).
+PROPERTY_COLUMNS = (
+    "mass_per_length",
+    "ei",
+    "dcna_s_dx",
+    "dcd_s_dx",
+    "diameter",
+    "k1",
+    "k2",
+    "kga",
+    "rotary_inertia",
+)
 #: A file of a lumped mesh named in a message (the mesh has no folder).
 _MESH_FILE = re.compile(
     r"(?<![\w/\\.])(?P<file>stations|stiffness|joints)\.csv"
@@ -653,21 +665,10 @@ def _validate(v: DistributedVehicle) -> None:
     for name in ("k1", "k2"):
         if getattr(v, name).size != k:
             raise VehicleDataError(f"{pf}: {getattr(v, name).size} {name} values")
-    checks = (
-        ("x", None),
-        ("mass_per_length", lambda a: a >= 0),
-        ("ei", lambda a: a > 0),
-        ("dcna_s_dx", None),
-        ("dcd_s_dx", lambda a: a >= 0),
-        ("diameter", lambda a: a >= 0),
-        ("k1", lambda a: a >= 0),
-        ("k2", lambda a: a > 0),
-        ("kga", lambda a: a > 0),
-        ("rotary_inertia", lambda a: a >= 0),
-    )
     P = "properties.csv"
     at = typed_position
-    for name, rule in checks:
+    for name in ("x", *PROPERTY_COLUMNS):
+        rule = SIGN_RULES.get(name)  # x and dC_N_alpha S/dx have none
         a = getattr(v, name)
         if a is None:
             continue
@@ -677,11 +678,10 @@ def _validate(v: DistributedVehicle) -> None:
                 f"{pf}, row {bad[0] + 1}, column {name}: value is not finite"
             )
         if rule is not None:
-            bad = np.flatnonzero(~rule(a))
+            bad = np.flatnonzero(~rule.test(a))
             if bad.size:
-                what = ">= 0" if name not in ("ei", "k2", "kga") else "> 0"
                 raise VehicleDataError(
-                    f"{pf}, row {bad[0] + 1}, column {name}: must be {what} "
+                    f"{pf}, row {bad[0] + 1}, column {name}: must be {rule.relation} "
                     f"(got {as_typed(P, name, bad[0], a[bad[0]])})"
                 )
     d = np.diff(v.x)
@@ -812,17 +812,7 @@ def scale_lift(
             "the lift multiplier range of a distributed vehicle needs "
             f"XMIN < XMAX (got {x_lo:g} and {x_hi:g} m)"
         )
-    names = (
-        "mass_per_length",
-        "ei",
-        "dcna_s_dx",
-        "dcd_s_dx",
-        "diameter",
-        "k1",
-        "k2",
-        "kga",
-        "rotary_inertia",
-    )
+    names = PROPERTY_COLUMNS
     cols = {n: getattr(dv, n) for n in names if getattr(dv, n) is not None}
     x = dv.x
     for xe in (x_lo, x_hi):

@@ -14,7 +14,7 @@ from typing import Literal
 import numpy as np
 
 from ..errors import VehicleDataError
-from .messages import as_typed, fmt, quote, typed_position
+from .messages import SIGN_RULES, as_typed, fmt, quote, typed_position
 
 __all__ = [
     "FLIGHT_FLEXIBILITY_MAX",
@@ -306,10 +306,10 @@ def _validate(v: Vehicle) -> None:
         total_mass = v.mass.sum()
     if not np.isfinite(total_mass):
         raise VehicleDataError(f"{st}, column mass: the total mass overflows")
-    bad = np.flatnonzero(v.mass <= 0)
+    bad = np.flatnonzero(~SIGN_RULES["mass"].test(v.mass))
     if bad.size:
         raise VehicleDataError(
-            f"{st}, row {bad[0] + 1}, column mass: mass must be > 0 "
+            f"{st}, row {bad[0] + 1}, column mass: {SIGN_RULES['mass'].message} "
             f"(got {fmt(v.mass[bad[0]])})"
         )
     if v.interpolation not in INTERPOLATIONS:
@@ -319,10 +319,10 @@ def _validate(v: Vehicle) -> None:
         )
     if v.ei.size != v.ei_x.size or v.ei.size == 0:
         raise VehicleDataError(f"{sf}: the stiffness table needs x and EI rows")
-    bad = np.flatnonzero(v.ei <= 0)
+    bad = np.flatnonzero(~SIGN_RULES["ei"].test(v.ei))
     if bad.size:
         raise VehicleDataError(
-            f"{sf}, row {bad[0] + 1}, column ei: EI must be > 0 "
+            f"{sf}, row {bad[0] + 1}, column ei: {SIGN_RULES['ei'].message} "
             f"(got {fmt(v.ei[bad[0]])})"
         )
     _check_compliance(v, v.ei, "ei", "EI")
@@ -384,10 +384,10 @@ def validate_joints(v, rows_file: str) -> None:
             f"{at(J, bad[0], v.joint_x[bad[0]])} is outside the vehicle "
             f"({at(rows_file, 0, v.x[0])} to {at(rows_file, -1, v.x[-1])})"
         )
-    bad = np.flatnonzero(v.joint_kappa < 0)
+    bad = np.flatnonzero(~SIGN_RULES["kappa"].test(v.joint_kappa))
     if bad.size:
         raise VehicleDataError(
-            f"{jf}, row {bad[0] + 1}, column kappa: kappa must be >= 0 "
+            f"{jf}, row {bad[0] + 1}, column kappa: {SIGN_RULES['kappa'].message} "
             f"(got {as_typed(J, 'kappa', bad[0], v.joint_kappa[bad[0]])})"
         )
     n = v.joint_x.size
@@ -399,15 +399,18 @@ def _validate_extended(v: Vehicle) -> None:
     """Check the optional extended-model fields (issue 9)."""
     st = v._where("stations.csv")
     p = v.x.size
-    for name, nonneg in (("cd_s", True), ("cma_s", False), ("diameter", True)):
+    for name in ("cd_s", "cma_s", "diameter"):
         a = getattr(v, name)
         if a is None:
             continue
         if a.size != p:
             raise VehicleDataError(f"{st}: {a.size} {name} values for {p} stations")
-        bad = np.flatnonzero(~np.isfinite(a) | ((a < 0) if nonneg else False))
+        rule = SIGN_RULES.get(name)  # cma_s has none (a couple of either sense)
+        bad = np.flatnonzero(
+            ~np.isfinite(a) | (~rule.test(a) if rule is not None else False)
+        )
         if bad.size:
-            what = "must be finite and >= 0" if nonneg else "must be finite"
+            what = "must be finite" + ("" if rule is None else f" and {rule.relation}")
             raise VehicleDataError(
                 f"{st}, row {bad[0] + 1}, column {name}: {name} {what} "
                 f"(got {a[bad[0]]:g})"
@@ -444,19 +447,13 @@ def _validate_extended(v: Vehicle) -> None:
 
 def _validate_timoshenko(v: Vehicle) -> None:
     """Check the optional shear stiffness and pitch inertias (issue 18)."""
-    for a, fname, col, n, rule, what in (
-        (v.kga, "stiffness.csv", "kga", v.ei.size, lambda a: a > 0, "> 0"),
-        (
-            v.pitch_inertia,
-            "stations.csv",
-            "pitch_inertia",
-            v.x.size,
-            lambda a: a >= 0,
-            ">= 0",
-        ),
+    for a, fname, col, n in (
+        (v.kga, "stiffness.csv", "kga", v.ei.size),
+        (v.pitch_inertia, "stations.csv", "pitch_inertia", v.x.size),
     ):
         if a is None:
             continue
+        rule, what = SIGN_RULES[col].test, SIGN_RULES[col].relation
         where = v._where(fname)
         if a.size != n:
             raise VehicleDataError(f"{where}: {a.size} {col} values for {n} rows")
