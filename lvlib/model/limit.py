@@ -411,7 +411,13 @@ def continuous(
                         f"{given} applies to distributed vehicles only (the "
                         f"continuous limit); {vehicle.name} is a lumped vehicle"
                     )
-                return solve(vehicle, *args, **kw)
+                try:
+                    return solve(vehicle, *args, **kw)
+                except VehicleDataError as e:  # said of a vehicle changed in code
+                    honest = vehicle._honest(e)
+                    if honest is e:
+                        raise
+                    raise honest from None
             if not isinstance(vehicle, DistributedVehicle):
                 raise TypeError(
                     f"{solve.__name__} takes a Vehicle or a DistributedVehicle "

@@ -7,6 +7,7 @@ read by :mod:`lvlib.io`.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import KW_ONLY, dataclass, field, replace
 from pathlib import Path
 from typing import Literal
@@ -14,7 +15,7 @@ from typing import Literal
 import numpy as np
 
 from ..errors import VehicleDataError
-from .messages import SIGN_RULES, as_typed, fmt, quote, typed_position
+from .messages import SIGN_RULES, TYPED, as_typed, fmt, quote, typed_position
 
 __all__ = [
     "FLIGHT_FLEXIBILITY_MAX",
@@ -40,6 +41,45 @@ FLIGHT_FLEXIBILITY_MAX = 1e140
 #: Flight speeds [m/s] whose 1/U^2 (the crossflow's factor) double precision
 #: holds with room to spare.
 SPEED_RANGE = (1e-150, 1e150)
+#: The fields of a :class:`Vehicle` that each file of its folder gives
+#: (:func:`lvlib.load_vehicle`).
+FILE_FIELDS = {
+    "stations.csv": (
+        "x",
+        "mass",
+        "cna_s",
+        "station_labels",
+        "cd_s",
+        "cma_s",
+        "diameter",
+        "pitch_inertia",
+    ),
+    "stiffness.csv": ("ei_x", "ei", "kga"),
+    "joints.csv": ("joint_x", "joint_kappa", "joint_labels"),
+    "vehicle.toml": (
+        "interpolation",
+        "dynamic_pressure",
+        "mach",
+        "max_diameter",
+        "thrust",
+        "speed",
+        "base_cd_s",
+        "crossflow",
+        "body_moment",
+    ),
+}
+# A message's place in a file of a vehicle changed after loading (its
+# _where), after "vehicle NAME "
+_CHANGED = (
+    r" \(changed after loading from (?P<file>[^()]*?"
+    r"(?P<fname>stations\.csv|stiffness\.csv|joints\.csv|vehicle\.toml))\)"
+    r"(?:, row (?P<row>\d+))?(?:, column (?P<col>\w+))?"
+)
+# a file's column -> the Vehicle's field
+_FIELD = {
+    "stiffness.csv": {"x": "ei_x"},
+    "joints.csv": {"x": "joint_x", "kappa": "joint_kappa"},
+}
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -158,6 +198,13 @@ class Vehicle(VehicleBase):
         Each station's own pitch inertia about its centre [kg m^2], >= 0
         (the ``pitch_inertia`` column of stations.csv).  None: no rotary
         inertia.
+    loaded : dict or None
+        What each file of the folder gave (set by :func:`lvlib.load_vehicle`,
+        carried by ``dataclasses.replace``; None for a vehicle built in
+        code).  Error messages name a file, its row and its column only while
+        the fields from that file still hold what was read; for a vehicle
+        changed after loading they name the vehicle, the file it was changed
+        from, and the station (x = ... m) or array element and the field.
     """
 
     name: str
@@ -176,6 +223,11 @@ class Vehicle(VehicleBase):
     # Timoshenko beam (issue 18); None leaves the Euler-Bernoulli beam
     kga: np.ndarray | None = None
     pitch_inertia: np.ndarray | None = None
+    #: The fields as read from the folder's files (set while
+    #: :func:`lvlib.load_vehicle` builds the vehicle; ``dataclasses.replace``
+    #: carries it): messages name a file, its rows and columns only while
+    #: the fields from that file still hold what was read.
+    loaded: dict | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         def arr(v):
@@ -190,9 +242,84 @@ class Vehicle(VehicleBase):
         for name in ("cd_s", "cma_s", "diameter", "kga", "pitch_inertia"):
             if getattr(self, name) is not None:
                 object.__setattr__(self, name, arr(getattr(self, name)))
-        _validate(self)
-        _validate_extended(self)
-        _validate_timoshenko(self)
+        typed = TYPED.get()
+        if self.loaded is None and self.path is not None and typed:
+            # built by load_vehicle: keep what each file gave, and its headers
+            loaded = {
+                f: {n: getattr(self, n) for n in FILE_FIELDS[f]} for f in FILE_FIELDS
+            }
+            loaded["headers"] = {
+                f: {q: h for q, (h, _) in cols.items()} for f, cols in typed.items()
+            }
+            object.__setattr__(self, "loaded", loaded)
+        try:
+            _validate(self)
+            _validate_extended(self)
+            _validate_timoshenko(self)
+        except VehicleDataError as e:
+            honest = self._honest(e)
+            if honest is e:
+                raise
+            raise honest from None
+
+    def _where(self, fname: str) -> str:
+        """The file a message names; for a vehicle changed after loading
+        (a field from ``fname`` no longer holds what was read), the vehicle,
+        changed after loading from that file (:meth:`_honest` then says
+        which station or element, and which field)."""
+        where = super()._where(fname)
+        if self._as_loaded(fname):
+            return where
+        return f"vehicle {self.name} (changed after loading from {where})"
+
+    def _as_loaded(self, fname: str, names: tuple[str, ...] | None = None) -> bool:
+        """False if one of the fields ``names`` (default: all) that ``fname``
+        gave differs from what was read; True for a vehicle built in code."""
+        read = (self.loaded or {}).get(fname)
+        if self.path is None or read is None:
+            return True
+        for name in read if names is None else names:
+            a, b = getattr(self, name), read[name]
+            if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+                if a is None or b is None or not np.array_equal(a, b):
+                    return False
+            elif a != b:
+                return False
+        return True
+
+    def _honest(self, error: VehicleDataError) -> VehicleDataError:
+        """``error`` with each "row R, column C" of a file this vehicle was
+        changed after loading from said honestly: where the column's values
+        and the rows' positions are still the file's, the file, row and
+        column as typed; else station k (x = ... m) and the field, or the
+        field's element (``ei[k]``, ``joint_kappa[k]``), whose value was
+        never in the file.  ``error`` itself where nothing changes."""
+        headers = (self.loaded or {}).get("headers", {})
+
+        def place(m: re.Match) -> str:
+            fname, row, col = m["fname"], m["row"], m["col"]
+            name = _FIELD.get(fname, {}).get(col, col) if col else None
+            x_name = {"stations.csv": "x", "stiffness.csv": "ei_x"}.get(
+                fname, "joint_x"
+            )
+            if name and self._as_loaded(fname, (name, x_name)):
+                row_ = f", row {row}" if row else ""
+                typed = headers.get(fname, {}).get(col, col)
+                return f"{m['file']}{row_}, column {typed}"
+            out = f"vehicle {self.name} (changed after loading from {m['file']})"
+            if row is not None:
+                k = int(row) - 1
+                xs = getattr(self, x_name)
+                at = f" ({x_name} = {fmt(xs[k])} m)" if 0 <= k < xs.size else ""
+                if fname == "stations.csv":
+                    out += f", station {k}{at}"
+                else:
+                    return f"{out}, {name or 'row'}[{k}]{at}"
+            return out + (f", {name}" if name else "")
+
+        changed = re.compile(f"vehicle {re.escape(self.name)}{_CHANGED}")
+        message = changed.sub(place, str(error))
+        return error if message == str(error) else VehicleDataError(message)
 
     # -- derived quantities -------------------------------------------------
     @property
