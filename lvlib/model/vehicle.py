@@ -230,7 +230,13 @@ class Vehicle(VehicleBase):
     loaded: dict | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
+        read = {  # the arrays read from the files, kept as they are
+            n: a for f in FILE_FIELDS for n, a in (self.loaded or {}).get(f, {}).items()
+        }
+
         def arr(v):
+            if v is not None and v is read.get(name):
+                return v  # the (read-only) array read from the file
             a = np.array(v, dtype=float, copy=True).reshape(-1)
             a.flags.writeable = False
             return a
@@ -238,6 +244,7 @@ class Vehicle(VehicleBase):
         for name in ("x", "mass", "ei_x", "ei", "joint_x", "joint_kappa"):
             object.__setattr__(self, name, arr(getattr(self, name)))
         if self.cna_s is not None:
+            name = "cna_s"
             object.__setattr__(self, "cna_s", arr(self.cna_s))
         for name in ("cd_s", "cma_s", "diameter", "kga", "pitch_inertia"):
             if getattr(self, name) is not None:
@@ -252,6 +259,9 @@ class Vehicle(VehicleBase):
                 f: {q: h for q, (h, _) in cols.items()} for f, cols in typed.items()
             }
             object.__setattr__(self, "loaded", loaded)
+        # the files whose fields no longer hold what was read (immutable)
+        changed = {f for f in FILE_FIELDS if not self._as_loaded(f, FILE_FIELDS[f])}
+        object.__setattr__(self, "_changed", frozenset(changed))
         try:
             _validate(self)
             _validate_extended(self)
@@ -278,8 +288,14 @@ class Vehicle(VehicleBase):
         read = (self.loaded or {}).get(fname)
         if self.path is None or read is None:
             return True
-        for name in read if names is None else names:
+        if names is None:
+            return fname not in self._changed
+        for name in names:
+            if name not in read:  # not a field this file gave
+                return False
             a, b = getattr(self, name), read[name]
+            if a is b:
+                continue
             if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
                 if a is None or b is None or not np.array_equal(a, b):
                     return False
