@@ -71,8 +71,8 @@ FILE_FIELDS = {
 # A message's place in a file of a vehicle changed after loading (its
 # _where), after "vehicle NAME "
 _CHANGED = (
-    r" \(changed after loading from (?P<file>[^()]*?"
-    r"(?P<fname>stations\.csv|stiffness\.csv|joints\.csv|vehicle\.toml))\)"
+    r", changed after loading from (?P<file>.*?"
+    r"(?P<fname>stations\.csv|stiffness\.csv|joints\.csv|vehicle\.toml))"
     r"(?:, row (?P<row>\d+))?(?:, column (?P<col>\w+))?"
 )
 # a file's column -> the Vehicle's field
@@ -235,8 +235,9 @@ class Vehicle(VehicleBase):
         }
 
         def arr(v):
-            if v is not None and v is read.get(name):
-                return v  # the (read-only) array read from the file
+            if v is read.get(name) and isinstance(v, np.ndarray):
+                if v.ndim == 1 and v.dtype == float and not v.flags.writeable:
+                    return v  # the (read-only) array read from the file
             a = np.array(v, dtype=float, copy=True).reshape(-1)
             a.flags.writeable = False
             return a
@@ -280,7 +281,7 @@ class Vehicle(VehicleBase):
         where = super()._where(fname)
         if self._as_loaded(fname):
             return where
-        return f"vehicle {self.name} (changed after loading from {where})"
+        return f"vehicle {self.name}, changed after loading from {where}"
 
     def _as_loaded(self, fname: str, names: tuple[str, ...] | None = None) -> bool:
         """False if one of the fields ``names`` (default: all) that ``fname``
@@ -322,7 +323,7 @@ class Vehicle(VehicleBase):
                 row_ = f", row {row}" if row else ""
                 typed = headers.get(fname, {}).get(col, col)
                 return f"{m['file']}{row_}, column {typed}"
-            out = f"vehicle {self.name} (changed after loading from {m['file']})"
+            out = f"vehicle {self.name}, changed after loading from {m['file']}"
             if row is not None:
                 k = int(row) - 1
                 xs = getattr(self, x_name)

@@ -1156,8 +1156,9 @@ def fem_free_free_modes(vehicle: Vehicle, n_modes: int = 3) -> FEMModes:
 def _warn_shift_roundoff(vehicle: Vehicle, lam: np.ndarray, sigma: float) -> None:
     """AccuracyWarning where the dense solve's round-off, estimated as
     eps (lambda_k - sigma)^2 / (2 |sigma| lambda_k) relative on omega_k
-    (8 times the error measured with a heavy station), may exceed
-    FREQUENCY_RTOL, the tolerance its callers compare frequencies at."""
+    (4 to 140 times the errors measured on ram3 with station 5 1e4 and 1e8
+    times heavier, at the estimate's shift), may exceed FREQUENCY_RTOL, the
+    tolerance its callers compare frequencies at."""
     with np.errstate(divide="ignore", invalid="ignore"):
         est = np.where(
             lam > 0,

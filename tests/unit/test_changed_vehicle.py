@@ -38,7 +38,7 @@ def test_a_replaced_station_value_is_named_by_station_and_field(ram):
     c[3] = np.nan
     msg = _message(lambda: replace(ram, cna_s=c))
     stations = str(ram.path / "stations.csv")
-    assert msg.startswith(f"vehicle ram3 (changed after loading from {stations})")
+    assert msg.startswith(f"vehicle ram3, changed after loading from {stations},")
     assert f"station 3 (x = {float(ram.x[3])!r} m), cna_s: value is not finite" in msg
     assert "row" not in msg and "column" not in msg
     m = ram.mass.copy()
@@ -54,12 +54,12 @@ def test_replaced_table_and_joint_values_are_named_by_element(ram):
     ei[1] = 0.0
     msg = _message(lambda: replace(ram, ei=ei))
     assert msg.startswith(
-        f"vehicle ram3 (changed after loading from {ram.path / 'stiffness.csv'})"
+        f"vehicle ram3, changed after loading from {ram.path / 'stiffness.csv'},"
     )
     assert f"ei[1] (ei_x = {float(ram.ei_x[1])!r} m): EI must be > 0" in msg
     assert "row" not in msg and "column" not in msg
     msg = _message(lambda: replace(ram, joint_kappa=-ram.joint_kappa))
-    assert "joints.csv), joint_kappa[0] (joint_x = " in msg
+    assert "joints.csv, joint_kappa[0] (joint_x = " in msg
     assert "kappa must be >= 0" in msg and "row" not in msg
 
 
@@ -71,7 +71,7 @@ def test_a_solver_error_on_a_replaced_vehicle_cites_no_file_column(ram):
     c[0] = -c[1:].sum()
     msg = _message(lambda: lvlib.divergence(replace(ram, cna_s=c)))
     assert msg.startswith(
-        f"vehicle ram3 (changed after loading from {ram.path / 'stations.csv'}), "
+        f"vehicle ram3, changed after loading from {ram.path / 'stations.csv'}, "
         "cna_s: the total C_N_alpha S must be > 0"
     )
     assert "column" not in msg

@@ -157,13 +157,16 @@ def test_an_ill_conditioned_margin_names_the_joints_file():
 def test_shapes_with_no_correct_digit_are_an_error_naming_the_row():
     """A station of 2.5e-199 kg in the uniform beam: the frequencies are right,
     but every mode's shape was 100 % wrong and returned with a warning; a
-    shape with no correct digit is a VehicleDataError naming that row."""
+    shape with no correct digit is a VehicleDataError naming that station
+    (changed in code, so not as row 4 of stations.csv, which does not hold
+    it: tests/unit/test_changed_vehicle.py)."""
     from dataclasses import replace
 
     beam = lvlib.load_vehicle(lvlib.data_path("uniform_beam"))
     m = beam.mass.copy()
     m[3] = 2.5e-199
-    with pytest.raises(lvlib.VehicleDataError, match=r"stations\.csv, row 4, column"):
+    station = r"stations\.csv, station 3 \(x = 0\.75 m\), mass: this mass is"
+    with pytest.raises(lvlib.VehicleDataError, match=station):
         lvlib.free_free_modes(replace(beam, mass=m), 3)
 
 
