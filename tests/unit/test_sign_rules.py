@@ -14,6 +14,7 @@ import pytest
 
 from lvlib import DistributedVehicle, Vehicle, VehicleDataError
 from lvlib.io.tables import read_csv
+from lvlib.model.distributed import PROPERTY_COLUMNS
 from lvlib.model.messages import SIGN_RULES
 
 LUMPED = {  # quantity -> the Vehicle field it fills
@@ -25,16 +26,8 @@ LUMPED = {  # quantity -> the Vehicle field it fills
     "kga": "kga",
     "pitch_inertia": "pitch_inertia",
 }
-DISTRIBUTED = (
-    "mass_per_length",
-    "ei",
-    "dcd_s_dx",
-    "diameter",
-    "k1",
-    "k2",
-    "kga",
-    "rotary_inertia",
-)
+# the columns of properties.csv that carry a sign rule (all but dC_N_alpha S/dx)
+DISTRIBUTED = tuple(q for q in PROPERTY_COLUMNS if q in SIGN_RULES)
 
 
 def _lumped(field: str, value: float) -> Vehicle:
@@ -91,6 +84,7 @@ def test_vehicle_keeps_the_table(q):
 
 @pytest.mark.parametrize("q", DISTRIBUTED)
 def test_distributed_vehicle_keeps_the_table(q):
+    assert len(DISTRIBUTED) == len(PROPERTY_COLUMNS) - 1
     rule = SIGN_RULES[q]
     ok, msg = _accepts(lambda v: _distributed(q, v), 0.0)
     if q != "mass_per_length":  # a zero mass somewhere is fine, not all
