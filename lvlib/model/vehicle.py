@@ -7,6 +7,7 @@ read by :mod:`lvlib.io`.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import KW_ONLY, dataclass, field, replace
 from pathlib import Path
 from typing import Literal
@@ -14,7 +15,7 @@ from typing import Literal
 import numpy as np
 
 from ..errors import VehicleDataError
-from .messages import as_typed, fmt, quote, typed_position
+from .messages import SIGN_RULES, TYPED, as_typed, fmt, quote, typed_position
 
 __all__ = [
     "FLIGHT_FLEXIBILITY_MAX",
@@ -40,6 +41,45 @@ FLIGHT_FLEXIBILITY_MAX = 1e140
 #: Flight speeds [m/s] whose 1/U^2 (the crossflow's factor) double precision
 #: holds with room to spare.
 SPEED_RANGE = (1e-150, 1e150)
+#: The fields of a :class:`Vehicle` that each file of its folder gives
+#: (:func:`lvlib.load_vehicle`).
+FILE_FIELDS = {
+    "stations.csv": (
+        "x",
+        "mass",
+        "cna_s",
+        "station_labels",
+        "cd_s",
+        "cma_s",
+        "diameter",
+        "pitch_inertia",
+    ),
+    "stiffness.csv": ("ei_x", "ei", "kga"),
+    "joints.csv": ("joint_x", "joint_kappa", "joint_labels"),
+    "vehicle.toml": (
+        "interpolation",
+        "dynamic_pressure",
+        "mach",
+        "max_diameter",
+        "thrust",
+        "speed",
+        "base_cd_s",
+        "crossflow",
+        "body_moment",
+    ),
+}
+# A message's place in a file of a vehicle changed after loading (its
+# _where), after "vehicle NAME "
+_CHANGED = (
+    r", changed after loading from (?P<file>.*?"
+    r"(?P<fname>stations\.csv|stiffness\.csv|joints\.csv|vehicle\.toml))"
+    r"(?:, row (?P<row>\d+))?(?:, column (?P<col>\w+))?"
+)
+# a file's column -> the Vehicle's field
+_FIELD = {
+    "stiffness.csv": {"x": "ei_x"},
+    "joints.csv": {"x": "joint_x", "kappa": "joint_kappa"},
+}
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -158,6 +198,13 @@ class Vehicle(VehicleBase):
         Each station's own pitch inertia about its centre [kg m^2], >= 0
         (the ``pitch_inertia`` column of stations.csv).  None: no rotary
         inertia.
+    loaded : dict or None
+        What each file of the folder gave (set by :func:`lvlib.load_vehicle`,
+        carried by ``dataclasses.replace``; None for a vehicle built in
+        code).  Error messages name a file, its row and its column only while
+        the fields from that file still hold what was read; for a vehicle
+        changed after loading they name the vehicle, the file it was changed
+        from, and the station (x = ... m) or array element and the field.
     """
 
     name: str
@@ -176,9 +223,21 @@ class Vehicle(VehicleBase):
     # Timoshenko beam (issue 18); None leaves the Euler-Bernoulli beam
     kga: np.ndarray | None = None
     pitch_inertia: np.ndarray | None = None
+    #: The fields as read from the folder's files (set while
+    #: :func:`lvlib.load_vehicle` builds the vehicle; ``dataclasses.replace``
+    #: carries it): messages name a file, its rows and columns only while
+    #: the fields from that file still hold what was read.
+    loaded: dict | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
+        read = {  # the arrays read from the files, kept as they are
+            n: a for f in FILE_FIELDS for n, a in (self.loaded or {}).get(f, {}).items()
+        }
+
         def arr(v):
+            if v is read.get(name) and isinstance(v, np.ndarray):
+                if v.ndim == 1 and v.dtype == float and not v.flags.writeable:
+                    return v  # the (read-only) array read from the file
             a = np.array(v, dtype=float, copy=True).reshape(-1)
             a.flags.writeable = False
             return a
@@ -186,13 +245,98 @@ class Vehicle(VehicleBase):
         for name in ("x", "mass", "ei_x", "ei", "joint_x", "joint_kappa"):
             object.__setattr__(self, name, arr(getattr(self, name)))
         if self.cna_s is not None:
+            name = "cna_s"
             object.__setattr__(self, "cna_s", arr(self.cna_s))
         for name in ("cd_s", "cma_s", "diameter", "kga", "pitch_inertia"):
             if getattr(self, name) is not None:
                 object.__setattr__(self, name, arr(getattr(self, name)))
-        _validate(self)
-        _validate_extended(self)
-        _validate_timoshenko(self)
+        typed = TYPED.get()
+        if self.loaded is None and self.path is not None and typed:
+            # built by load_vehicle: keep what each file gave, and its headers
+            loaded = {
+                f: {n: getattr(self, n) for n in FILE_FIELDS[f]} for f in FILE_FIELDS
+            }
+            loaded["headers"] = {
+                f: {q: h for q, (h, _) in cols.items()} for f, cols in typed.items()
+            }
+            object.__setattr__(self, "loaded", loaded)
+        # the files whose fields no longer hold what was read (immutable)
+        changed = {f for f in FILE_FIELDS if not self._as_loaded(f, FILE_FIELDS[f])}
+        object.__setattr__(self, "_changed", frozenset(changed))
+        try:
+            _validate(self)
+            _validate_extended(self)
+            _validate_timoshenko(self)
+        except VehicleDataError as e:
+            honest = self._honest(e)
+            if honest is e:
+                raise
+            raise honest from None
+
+    def _where(self, fname: str) -> str:
+        """The file a message names; for a vehicle changed after loading
+        (a field from ``fname`` no longer holds what was read), the vehicle,
+        changed after loading from that file (:meth:`_honest` then says
+        which station or element, and which field)."""
+        where = super()._where(fname)
+        if self._as_loaded(fname):
+            return where
+        return f"vehicle {self.name}, changed after loading from {where}"
+
+    def _as_loaded(self, fname: str, names: tuple[str, ...] | None = None) -> bool:
+        """False if one of the fields ``names`` (default: all) that ``fname``
+        gave differs from what was read; True for a vehicle built in code."""
+        read = (self.loaded or {}).get(fname)
+        if self.path is None or read is None:
+            return True
+        if names is None:
+            return fname not in self._changed
+        for name in names:
+            if name not in read:  # not a field this file gave
+                return False
+            a, b = getattr(self, name), read[name]
+            if a is b:
+                continue
+            if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+                if a is None or b is None or not np.array_equal(a, b):
+                    return False
+            elif a != b:
+                return False
+        return True
+
+    def _honest(self, error: VehicleDataError) -> VehicleDataError:
+        """``error`` with each "row R, column C" of a file this vehicle was
+        changed after loading from said honestly: where the column's values
+        and the rows' positions are still the file's, the file, row and
+        column as typed; else station k (x = ... m) and the field, or the
+        field's element (``ei[k]``, ``joint_kappa[k]``), whose value was
+        never in the file.  ``error`` itself where nothing changes."""
+        headers = (self.loaded or {}).get("headers", {})
+
+        def place(m: re.Match) -> str:
+            fname, row, col = m["fname"], m["row"], m["col"]
+            name = _FIELD.get(fname, {}).get(col, col) if col else None
+            x_name = {"stations.csv": "x", "stiffness.csv": "ei_x"}.get(
+                fname, "joint_x"
+            )
+            if name and self._as_loaded(fname, (name, x_name)):
+                row_ = f", row {row}" if row else ""
+                typed = headers.get(fname, {}).get(col, col)
+                return f"{m['file']}{row_}, column {typed}"
+            out = f"vehicle {self.name}, changed after loading from {m['file']}"
+            if row is not None:
+                k = int(row) - 1
+                xs = getattr(self, x_name)
+                at = f" ({x_name} = {fmt(xs[k])} m)" if 0 <= k < xs.size else ""
+                if fname == "stations.csv":
+                    out += f", station {k}{at}"
+                else:
+                    return f"{out}, {name or 'row'}[{k}]{at}"
+            return out + (f", {name}" if name else "")
+
+        changed = re.compile(f"vehicle {re.escape(self.name)}{_CHANGED}")
+        message = changed.sub(place, str(error))
+        return error if message == str(error) else VehicleDataError(message)
 
     # -- derived quantities -------------------------------------------------
     @property
@@ -306,10 +450,10 @@ def _validate(v: Vehicle) -> None:
         total_mass = v.mass.sum()
     if not np.isfinite(total_mass):
         raise VehicleDataError(f"{st}, column mass: the total mass overflows")
-    bad = np.flatnonzero(v.mass <= 0)
+    bad = np.flatnonzero(~SIGN_RULES["mass"].test(v.mass))
     if bad.size:
         raise VehicleDataError(
-            f"{st}, row {bad[0] + 1}, column mass: mass must be > 0 "
+            f"{st}, row {bad[0] + 1}, column mass: {SIGN_RULES['mass'].message} "
             f"(got {fmt(v.mass[bad[0]])})"
         )
     if v.interpolation not in INTERPOLATIONS:
@@ -319,10 +463,10 @@ def _validate(v: Vehicle) -> None:
         )
     if v.ei.size != v.ei_x.size or v.ei.size == 0:
         raise VehicleDataError(f"{sf}: the stiffness table needs x and EI rows")
-    bad = np.flatnonzero(v.ei <= 0)
+    bad = np.flatnonzero(~SIGN_RULES["ei"].test(v.ei))
     if bad.size:
         raise VehicleDataError(
-            f"{sf}, row {bad[0] + 1}, column ei: EI must be > 0 "
+            f"{sf}, row {bad[0] + 1}, column ei: {SIGN_RULES['ei'].message} "
             f"(got {fmt(v.ei[bad[0]])})"
         )
     _check_compliance(v, v.ei, "ei", "EI")
@@ -384,10 +528,10 @@ def validate_joints(v, rows_file: str) -> None:
             f"{at(J, bad[0], v.joint_x[bad[0]])} is outside the vehicle "
             f"({at(rows_file, 0, v.x[0])} to {at(rows_file, -1, v.x[-1])})"
         )
-    bad = np.flatnonzero(v.joint_kappa < 0)
+    bad = np.flatnonzero(~SIGN_RULES["kappa"].test(v.joint_kappa))
     if bad.size:
         raise VehicleDataError(
-            f"{jf}, row {bad[0] + 1}, column kappa: kappa must be >= 0 "
+            f"{jf}, row {bad[0] + 1}, column kappa: {SIGN_RULES['kappa'].message} "
             f"(got {as_typed(J, 'kappa', bad[0], v.joint_kappa[bad[0]])})"
         )
     n = v.joint_x.size
@@ -399,15 +543,18 @@ def _validate_extended(v: Vehicle) -> None:
     """Check the optional extended-model fields (issue 9)."""
     st = v._where("stations.csv")
     p = v.x.size
-    for name, nonneg in (("cd_s", True), ("cma_s", False), ("diameter", True)):
+    for name in ("cd_s", "cma_s", "diameter"):
         a = getattr(v, name)
         if a is None:
             continue
         if a.size != p:
             raise VehicleDataError(f"{st}: {a.size} {name} values for {p} stations")
-        bad = np.flatnonzero(~np.isfinite(a) | ((a < 0) if nonneg else False))
+        rule = SIGN_RULES.get(name)  # cma_s has none (a couple of either sense)
+        bad = np.flatnonzero(
+            ~np.isfinite(a) | (~rule.test(a) if rule is not None else False)
+        )
         if bad.size:
-            what = "must be finite and >= 0" if nonneg else "must be finite"
+            what = "must be finite" + ("" if rule is None else f" and {rule.relation}")
             raise VehicleDataError(
                 f"{st}, row {bad[0] + 1}, column {name}: {name} {what} "
                 f"(got {a[bad[0]]:g})"
@@ -444,19 +591,13 @@ def _validate_extended(v: Vehicle) -> None:
 
 def _validate_timoshenko(v: Vehicle) -> None:
     """Check the optional shear stiffness and pitch inertias (issue 18)."""
-    for a, fname, col, n, rule, what in (
-        (v.kga, "stiffness.csv", "kga", v.ei.size, lambda a: a > 0, "> 0"),
-        (
-            v.pitch_inertia,
-            "stations.csv",
-            "pitch_inertia",
-            v.x.size,
-            lambda a: a >= 0,
-            ">= 0",
-        ),
+    for a, fname, col, n in (
+        (v.kga, "stiffness.csv", "kga", v.ei.size),
+        (v.pitch_inertia, "stations.csv", "pitch_inertia", v.x.size),
     ):
         if a is None:
             continue
+        rule, what = SIGN_RULES[col].test, SIGN_RULES[col].relation
         where = v._where(fname)
         if a.size != n:
             raise VehicleDataError(f"{where}: {a.size} {col} values for {n} rows")
