@@ -16,6 +16,7 @@ from .errors import VehicleDataError
 __all__ = [
     "ARNOLDI_K",
     "ARNOLDI_K_MAX",
+    "ARNOLDI_SHIFT_K_MAX",
     "GMRES_ACCEPT",
     "GMRES_RTOL",
     "NEUTRAL_TOL",
@@ -76,6 +77,11 @@ GMRES_ACCEPT = 1e3 * GMRES_RTOL
 #: ARNOLDI_K_MAX.
 ARNOLDI_K = 8
 ARNOLDI_K_MAX = 64
+#: A shift-inverted search (:func:`lvlib.stability.roots.find_root` with a
+#: shift) that has not certified the wanted root with this many eigenvalues
+#: starts over unshifted: the roots nearest the shift are not those nearest
+#: 0, and more of them rarely reach back to 0 sooner than a new search does.
+ARNOLDI_SHIFT_K_MAX = 2 * ARNOLDI_K
 
 
 def is_real(z: np.ndarray | complex, tol: float = REAL_TOL) -> np.ndarray:

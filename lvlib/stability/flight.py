@@ -255,6 +255,7 @@ from numpy.typing import ArrayLike
 from .._numerics import (
     GMRES_ACCEPT,
     GMRES_RTOL,
+    RCOND_MIN,
     TRIVIAL_MULTIPLIER_TOL,
     check_lift,
     check_q,
@@ -272,6 +273,7 @@ from .roots import (
     Condensed,
     Root,
     below,
+    dense_path,
     find_root,
     smallest_positive,
 )
@@ -644,6 +646,24 @@ def _scaled(A, r: np.ndarray, c: np.ndarray):
     )
 
 
+def _positions(A, B) -> np.ndarray:
+    """Where each entry of the canonical CSC B sits in the data of the
+    canonical CSC A, whose pattern holds B's."""
+    n = np.int64(A.shape[0])
+    key_a = np.repeat(np.arange(A.shape[1], dtype=np.int64), np.diff(A.indptr))
+    key_a *= n
+    key_a += A.indices
+    key_b = np.repeat(np.arange(B.shape[1], dtype=np.int64), np.diff(B.indptr))
+    key_b *= n
+    key_b += B.indices
+    pos = np.searchsorted(key_a, key_b)
+    if pos.size and not (
+        pos.max() < key_a.size and np.array_equal(key_a[pos], key_b)
+    ):  # pragma: no cover (every pencil assembled here has it)
+        raise ValueError("the parameter part's pattern is not in the pencil's")
+    return pos
+
+
 def _equilibrated(A, B):
     """The pencil A + t B scaled by rows and columns (the roots do not move)."""
     e = _Equilibrated(A, B)
@@ -652,20 +672,68 @@ def _equilibrated(A, B):
 
 class _Equilibrated:
     """The pencil A + t B scaled by rows and columns, diag(r) (A + t B)
-    diag(c), and the LU of its A, made when first asked for and kept: the
-    divergence pencil's serves the flexible margin from
-    :data:`MARGIN_GMRES_MIN` stations (:func:`_margin_gmres`)."""
+    diag(c), and the LU of its S = A + shift B (equilibrated), made when first
+    asked for and kept: the divergence pencil's serves the flexible margin
+    from :data:`MARGIN_GMRES_MIN` stations (:func:`_margin_gmres`).
 
-    def __init__(self, A, B) -> None:
-        self.r, self.c = _scalings(abs(A) + abs(B))
+    Without a shift the scalings are those of |A| + |B| and S is A; with one
+    (the flight q: :func:`_divergence_pencil`), those of |A| + shift |B|, the
+    matrix factored.
+    """
+
+    def __init__(self, A, B, shift: float = 0.0) -> None:
+        self.shift = float(shift)
+        if self.shift == 0:
+            self.r, self.c = _scalings(abs(A) + abs(B))
+        else:
+            self.r, self.c = _scalings(abs(A) + self.shift * abs(B))
         self.A, self.B = _scaled(A, self.r, self.c), _scaled(B, self.r, self.c)
-        self._lu = None
+        self._lu = self._S = None
+
+    @property
+    def S(self):
+        """The equilibrated A + shift B (A itself without a shift), on A's
+        pattern: B's lies in it, and A's explicit zeros (the lift's entries
+        at q = 0) stay in it, which COLAMD needs to find N0's order (without
+        them SuperLU's factor of N(q) at p = 96,876 has 3 % more nonzeros
+        and solves in twice the time)."""
+        if self.shift == 0:
+            return self.A
+        if self._S is None:
+            A, B = self.A, self.B
+            data = A.data.copy()
+            data[_positions(A, B)] += self.shift * B.data
+            self._S = scipy.sparse.csc_array((data, A.indices, A.indptr), shape=A.shape)
+        return self._S
 
     @property
     def lu(self):
         if self._lu is None:
-            self._lu = _lu(self.A)
+            self._lu = _lu(self.S)
         return self._lu
+
+
+def _divergence_pencil(beam: SparseBeam, N0, N1, q: float | None) -> _Equilibrated:
+    """The equilibrated divergence pencil N0 + t N1, shifted to the flight q
+    where that pays: from :data:`MARGIN_GMRES_MIN` stations (ARPACK's path)
+    and 0 < q, its LU is that of N(q), so that the flexible margin at q is a
+    rank-2 change of it (:func:`_margin_gmres`) and the roots come from the
+    shift-inverted operator (:func:`condensed`).  When N(q) is singular (q is
+    a root), the pencil is not shifted."""
+    if (
+        q is not None
+        and q > 0
+        and beam.p >= MARGIN_GMRES_MIN
+        and not dense_path(beam.p)
+    ):
+        pencil = _Equilibrated(N0, N1, shift=q)
+        try:
+            _ = pencil.lu
+        except np.linalg.LinAlgError:
+            pass
+        else:
+            return pencil
+    return _Equilibrated(N0, N1)
 
 
 def _lu(A, order: _Order | None = None):
@@ -847,9 +915,13 @@ def condensed(
     regular; the pencil is equilibrated first, which moves no root).  Its
     roots come from :func:`lvlib.stability.roots.find_root`.
     ``pencil``: A + t B already equilibrated (:class:`_Equilibrated`), whose
-    LU the caller keeps (the flexible margin reuses the divergence pencil's).
+    LU the caller keeps (the flexible margin reuses the divergence pencil's);
+    when it is shifted (:func:`_divergence_pencil`), the operator is the
+    shift-inverted -B_R (A + sigma B)^{-1} P_R^T, with the unshifted one to
+    fall back on.
     """
     pencil = _Equilibrated(A, B) if pencil is None else pencil
+    A0, B0 = A, B
     A, B = pencil.A, pencil.B
     B = B.tocsr()
     B.eliminate_zeros()
@@ -872,7 +944,20 @@ def condensed(
         u[rows] = y
         return -(Br @ lu.solve(u))
 
-    return Condensed(r, matrix=matrix, matvec=matvec, **says)
+    if pencil.shift == 0:
+        return Condensed(r, matrix=matrix, matvec=matvec, **says)
+
+    def unshifted():
+        return condensed(A0, B0, what, beyond)
+
+    return Condensed(
+        r,
+        matrix=matrix,
+        matvec=matvec,
+        shift=pencil.shift,
+        unshifted=unshifted,
+        **says,
+    )
 
 
 def _roots(
@@ -1122,7 +1207,7 @@ def flight_stability(
             flex = None if q is None else trim.flexible_margin(C, q)
         else:
             N0, N1 = _pencil_parts(mod, terms)
-            pencil = _Equilibrated(N0, N1)  # its LU serves the margin too
+            pencil = _divergence_pencil(mod, N0, N1, q)  # its LU serves the margin
             q_div = _roots(
                 N0,
                 N1,
@@ -1399,7 +1484,7 @@ def _margin_gmres(
     most MARGIN_REFINE_TOL, within MARGIN_REFINE_STEPS steps.
     """
     A, B, r, c = pencil.A, pencil.B, pencil.r, pencil.c
-    lu = pencil.lu
+    S, lu, sigma = pencil.S, pencil.lu, pencil.shift
     n = A.shape[0]
     p = beam.p
     nl = p if t.s is None else 2 * p  # the load rows R = 0 .. nl - 1
@@ -1416,36 +1501,27 @@ def _margin_gmres(
     for j, col in ((n - 2, a_z), (n - 1, th)):
         big = np.abs(col).max()
         cm[j] = 1.0 / big if big > 0 else 1.0
-    # E: q B on the load rows, and the closure columns replaced
-    BR = B[:, : n - 2].tocsr()[:nl]
+    # E: (q - sigma) B on the load rows, and the closure columns replaced
+    BR = B[:, : n - 2].tocsr()[:nl] if q != sigma else None
     D = np.column_stack([a_z * cm[n - 2], th * cm[n - 1]])
-    D -= A[:, n - 2 :].toarray()[:nl]
+    D -= S[:, n - 2 :].toarray()[:nl]
     bs = rl * b
     if not (np.isfinite(D).all() and np.isfinite(bs).all()):
         raise OverflowError("the powered-flight system is not finite")
 
+    if q == sigma:  # the LU is N(q)'s: M is a rank-2 change of it
+        BR = None
+        solve = _rank2_solver(lu, D, n, nl)
+        if solve is None:
+            return None
+    else:
+        solve = _gmres_solver(lu, BR, D, q - sigma, n, nl)
+
     def E(y):
-        return q * (BR @ y[: n - 2]) + D @ y[n - 2 :]
-
-    def apply(u):
-        w = np.zeros(n)
-        w[:nl] = np.asarray(u).reshape(-1)
-        return w[:nl] + E(lu.solve(w))
-
-    op = scipy.sparse.linalg.LinearOperator((nl, nl), matvec=apply, dtype=float)
-
-    def solve(f, rtol):
-        """M y = f (n rows) as A_s y = g, g = (u_R, f off R), and the
-        recomputed residual of the load rows relative to u_R's right side."""
-        g = f.copy()
-        g[:nl] = 0.0
-        rhs = f[:nl] - E(lu.solve(g)) if g.any() else f[:nl]
-        u, _ = scipy.sparse.linalg.gmres(
-            op, rhs, rtol=rtol, atol=0.0, restart=MARGIN_GMRES_MAXITER, maxiter=1
-        )
-        g[:nl] = u
-        y = lu.solve(g)
-        return y, np.linalg.norm(f[:nl] - u - E(y)) / np.linalg.norm(rhs)
+        """M y - S y on the load rows."""
+        if BR is None:
+            return D @ y[n - 2 :]
+        return (q - sigma) * (BR @ y[: n - 2]) + D @ y[n - 2 :]
 
     lay = _Layout(beam, t.s is not None)
 
@@ -1467,7 +1543,7 @@ def _margin_gmres(
         # step moves the margin by at most MARGIN_REFINE_TOL.
         x_sm = margin(y)
         for _ in range(MARGIN_REFINE_STEPS):
-            r1 = f - A @ y
+            r1 = f - S @ y
             r1[:nl] -= E(y)
             if not r1.any():
                 return float(x_sm)
@@ -1479,6 +1555,60 @@ def _margin_gmres(
             if abs(x_sm - before) <= MARGIN_REFINE_TOL * abs(x_sm):
                 return float(x_sm)
     return None
+
+
+def _gmres_solver(lu, BR, D: np.ndarray, dq: float, n: int, nl: int):
+    """``solve(f, rtol)`` of :func:`_margin_gmres`'s system M y = f by GMRES
+    right-preconditioned with ``lu`` (of S; M = S + P_R^T E, E y = dq B_R
+    y[:n-2] + D y[n-2:]): (y, the recomputed residual of the load rows
+    relative to their right side)."""
+
+    def E(y):
+        return dq * (BR @ y[: n - 2]) + D @ y[n - 2 :]
+
+    def apply(u):
+        w = np.zeros(n)
+        w[:nl] = np.asarray(u).reshape(-1)
+        return w[:nl] + E(lu.solve(w))
+
+    op = scipy.sparse.linalg.LinearOperator((nl, nl), matvec=apply, dtype=float)
+
+    def solve(f, rtol):
+        """M y = f (n rows) as A_s y = g, g = (u_R, f off R)."""
+        g = f.copy()
+        g[:nl] = 0.0
+        rhs = f[:nl] - E(lu.solve(g)) if g.any() else f[:nl]
+        u, _ = scipy.sparse.linalg.gmres(
+            op, rhs, rtol=rtol, atol=0.0, restart=MARGIN_GMRES_MAXITER, maxiter=1
+        )
+        g[:nl] = u
+        y = lu.solve(g)
+        return y, np.linalg.norm(f[:nl] - u - E(y)) / np.linalg.norm(rhs)
+
+    return solve
+
+
+def _rank2_solver(lu, D: np.ndarray, n: int, nl: int):
+    """``solve(f, rtol)`` of :func:`_margin_gmres`'s system when ``lu`` is
+    that of N(q) itself: M = S + P_R^T D [0 I] (the two closure columns
+    replaced), by the Sherman-Morrison-Woodbury formula, M^{-1} f = w - Z
+    (I + Z_c)^{-1} w_c with w = S^{-1} f, Z = S^{-1} P_R^T D and _c the two
+    closure unknowns: two solves once, then one per right-hand side.  Its
+    residual is left to the caller's refinement (returned as 0).  None when
+    the 2 x 2 capacitance matrix is not finite or has a condition number
+    above 1 / RCOND_MIN (M nearly singular while S is not)."""
+    Z = np.zeros((n, 2))
+    Z[:nl] = D
+    Z = lu.solve(Z)
+    cap = np.eye(2) + Z[n - 2 :]
+    if not (np.isfinite(cap).all() and np.linalg.cond(cap) < 1.0 / RCOND_MIN):
+        return None
+
+    def solve(f, rtol):
+        w = lu.solve(f)
+        return w - Z @ np.linalg.solve(cap, w[n - 2 :]), 0.0
+
+    return solve
 
 
 def _solve(A, b, beam: SparseBeam, q: float, order: _Order | None = None) -> np.ndarray:

@@ -40,7 +40,14 @@ import numpy as np
 import scipy.sparse.linalg
 from scipy.linalg.lapack import dgeev
 
-from .._numerics import ARNOLDI_K, ARNOLDI_K_MAX, ZERO_TOL, is_real, roundoff
+from .._numerics import (
+    ARNOLDI_K,
+    ARNOLDI_K_MAX,
+    ARNOLDI_SHIFT_K_MAX,
+    ZERO_TOL,
+    is_real,
+    roundoff,
+)
 from ..accuracy import STABILITY_RTOL
 from ..errors import AccuracyWarning
 
@@ -93,7 +100,16 @@ class Condensed:
     norm : callable or None
         Returns ||K||_inf (or an estimate) in the problem's own scaling, for
         the round-off estimate of a root; None: the spectral radius is used
-        (an equilibrated operator's norm says nothing of its round-off).
+        (an equilibrated operator's norm says nothing of its round-off).  With
+        a shift, the norm of the unshifted operator.
+    shift : float
+        sigma: the operator is the shift-inverted -B_R (A + sigma B)^{-1}
+        P_R^T, whose eigenvalues are mu = 1/(t - sigma) (t = sigma + 1/mu);
+        0 (the default) is the operator above.
+    unshifted : callable or None
+        With a shift, returns the unshifted operator, on which
+        :func:`find_root` starts over when the shifted search cannot certify
+        the wanted root (None: it warns instead).
     """
 
     size: int
@@ -102,6 +118,8 @@ class Condensed:
     what: str = "a trim pencil"
     beyond: str = "a root of magnitude above {:.4g}"
     norm: Callable[[], float] | None = None
+    shift: float = 0.0
+    unshifted: Callable[[], Condensed] | None = None
 
 
 class Root(NamedTuple):
@@ -196,18 +214,10 @@ def find_root(
     r = op.size
     if r == 0:
         return Root(None, limit)
+    if op.shift != 0:
+        return _find_shifted(op, select, limit, warn, stacklevel + 1)
     if dense_path(r):
-        K = np.array(op.matrix(), dtype=float, order="F")
-        if not np.isfinite(K).all():
-            raise OverflowError(f"{op.what} is not finite")
-        # LAPACK directly: numpy.linalg.eigvals costs 4 x dgeev at this size
-        re, im, _, _, info = dgeev(K, compute_vl=0, compute_vr=0, overwrite_a=1)
-        if info != 0:
-            raise np.linalg.LinAlgError(
-                f"the eigenvalues of {op.what} did not converge (LAPACK dgeev "
-                f"info = {info})"
-            )
-        mu = re + 1j * im
+        mu = _dense_eigenvalues(op)
         scale = float(np.abs(mu).max(initial=0.0))
         bound = math.inf if scale == 0 else 1.0 / (ZERO_TOL * scale)
         bound = min(bound, limit)
@@ -216,22 +226,10 @@ def find_root(
             return Root(None, bound)
         return _found(op, mu[pick], scale, bound, stacklevel)
 
-    def matvec(y):
-        return op.matvec(np.asarray(y).reshape(-1))
-
-    lin = scipy.sparse.linalg.LinearOperator((r, r), matvec=matvec, dtype=float)
     k = ARNOLDI_K
-    v0 = np.ones(r)  # reproducible results
     while True:
         kk = min(k, r - 2)
-        mu = scipy.sparse.linalg.eigs(
-            lin,
-            k=kk,
-            which="LM",
-            v0=v0,
-            ncv=min(r, max(2 * kk + 1, 20)),
-            return_eigenvectors=False,
-        )
+        mu = _arnoldi(op, kk)
         mag = np.abs(mu)
         scale = float(mag.max())
         if scale == 0:
@@ -247,15 +245,112 @@ def find_root(
             return Root(None, bound)
         if k >= ARNOLDI_K_MAX or kk >= r - 2:
             if warn:
-                warnings.warn(
-                    f"no wanted real root among the {kk} eigenvalues of largest "
-                    f"magnitude of {op.what} (the smallest {mag.min() / scale:.1e} "
-                    f"of the largest); reported as none, but "
-                    f"{op.beyond.format(1 / mag.min())} cannot be excluded",
-                    AccuracyWarning,
-                    stacklevel=stacklevel,
-                )
+                _warn_unsettled(op, kk, mag, 1 / mag.min(), stacklevel)
             return Root(None, 1.0 / mag.min())
+        k *= 2
+
+
+def _dense_eigenvalues(op: Condensed) -> np.ndarray:
+    """Every eigenvalue of the formed operator (LAPACK)."""
+    K = np.array(op.matrix(), dtype=float, order="F")
+    if not np.isfinite(K).all():
+        raise OverflowError(f"{op.what} is not finite")
+    # LAPACK directly: numpy.linalg.eigvals costs 4 x dgeev at this size
+    re, im, _, _, info = dgeev(K, compute_vl=0, compute_vr=0, overwrite_a=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(
+            f"the eigenvalues of {op.what} did not converge (LAPACK dgeev "
+            f"info = {info})"
+        )
+    return re + 1j * im
+
+
+def _arnoldi(op: Condensed, kk: int) -> np.ndarray:
+    """ARPACK's kk eigenvalues of largest magnitude of the operator."""
+    r = op.size
+
+    def matvec(y):
+        return op.matvec(np.asarray(y).reshape(-1))
+
+    lin = scipy.sparse.linalg.LinearOperator((r, r), matvec=matvec, dtype=float)
+    return scipy.sparse.linalg.eigs(
+        lin,
+        k=kk,
+        which="LM",
+        v0=np.ones(r),  # reproducible results
+        ncv=min(r, max(2 * kk + 1, 20)),
+        return_eigenvectors=False,
+    )
+
+
+def _warn_unsettled(op: Condensed, kk: int, mag: np.ndarray, bound: float, stacklevel):
+    warnings.warn(
+        f"no wanted real root among the {kk} eigenvalues of largest "
+        f"magnitude of {op.what} (the smallest {mag.min() / mag.max():.1e} "
+        f"of the largest); reported as none, but "
+        f"{op.beyond.format(bound)} cannot be excluded",
+        AccuracyWarning,
+        stacklevel=stacklevel + 1,
+    )
+
+
+def _find_shifted(
+    op: Condensed, select, limit: float, warn: bool, stacklevel: int
+) -> Root:
+    """:func:`find_root` on a shift-inverted operator (``op.shift`` = sigma).
+
+    Its eigenvalues are mu = 1/(t - sigma): those of largest |mu| are the
+    roots nearest sigma.  When they are every root within R of sigma (R =
+    1/min |mu| of ARPACK's kk; for LAPACK's, or when that smallest is "zero",
+    1/(ZERO_TOL max |mu|)), the disk of radius R about sigma holds the real
+    interval |t| <= R - sigma, so every root with |t| <= R - sigma is among
+    them: that is the ``searched`` bound, and ``select`` (which chooses by the
+    smallest |t| its rule admits) is applied to the roots inside it only.
+    A root outside it is not certified (a smaller one may not have been
+    computed): k is doubled up to ARNOLDI_SHIFT_K_MAX, then the search starts
+    over on ``op.unshifted()`` (without one, an AccuracyWarning as for an
+    unsettled unshifted search).
+    """
+    sigma = float(op.shift)
+    r = op.size
+    dense = dense_path(r)
+    k = ARNOLDI_K
+    while True:
+        kk = r if dense else min(k, r - 2)
+        mu = _dense_eigenvalues(op) if dense else _arnoldi(op, kk)
+        mag = np.abs(mu)
+        scale = float(mag.max(initial=0.0))
+        if scale == 0:  # det(A + t B) does not vanish at any finite t
+            return Root(None, limit)
+        zero = mag <= ZERO_TOL * scale  # roots taken as at infinity
+        rest = dense or bool(zero.any())  # every other root is as far
+        radius = 1.0 / (ZERO_TOL * scale) if rest else 1.0 / float(mag.min())
+        reach = radius - sigma
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = sigma + 1.0 / mu
+        inside = ~zero & is_real(t) & (np.abs(t) <= reach)
+        keep = np.flatnonzero(inside)
+        i = select(t[keep].real) if keep.size else None
+        if i is not None:
+            pick = int(keep[i])
+            found = np.abs(t[~zero])
+            found = found[found > 0]
+            rho = max(
+                float((1.0 / found).max(initial=0.0)), 1.0 / reach if reach > 0 else 0.0
+            )
+            norm = rho if op.norm is None else max(float(op.norm()), rho)
+            return _found_root(
+                op, float(t[pick].real), norm, min(reach, limit), stacklevel
+            )
+        if reach >= limit:
+            return Root(None, limit)
+        if rest or k >= ARNOLDI_SHIFT_K_MAX or kk >= r - 2:
+            if op.unshifted is not None:
+                return find_root(op.unshifted(), select, limit, warn, stacklevel + 1)
+            searched = max(reach, 0.0)
+            if warn:
+                _warn_unsettled(op, kk, mag, searched, stacklevel)
+            return Root(None, searched)
         k *= 2
 
 
@@ -267,13 +362,25 @@ def _found(op: Condensed, mu: complex, scale: float, bound: float, stacklevel: i
     :data:`lvlib._numerics.ROUNDOFF_GROWTH`; ||K|| from ``op.norm``, else the
     spectral radius ``scale``)."""
     norm = scale if op.norm is None else max(float(op.norm()), scale)
-    est = roundoff(norm / abs(mu))
+    _roundoff_warning(op, norm / abs(mu), stacklevel + 1)
+    return Root(float(1.0 / mu.real), bound)
+
+
+def _found_root(op: Condensed, t: float, norm: float, bound: float, stacklevel: int):
+    """The root t of a shifted search, with :func:`_found`'s warning; ``norm``
+    bounds the unshifted operator's spectral radius (the largest 1/|t| of the
+    computed roots, and 1/bound for the others)."""
+    _roundoff_warning(op, norm * abs(t), stacklevel + 1)
+    return Root(t, bound)
+
+
+def _roundoff_warning(op: Condensed, growth: float, stacklevel: int) -> None:
+    est = roundoff(growth)
     if est > STABILITY_RTOL:
         warnings.warn(
             f"{op.what}: round-off limits the root's relative accuracy to about "
-            f"{est:.0e} (the root is {norm / abs(mu):.1e} times the scale of the "
+            f"{est:.0e} (the root is {growth:.1e} times the scale of the "
             "operator: a vehicle very stiff against its lift)",
             AccuracyWarning,
             stacklevel=stacklevel + 1,
         )
-    return Root(float(1.0 / mu.real), bound)

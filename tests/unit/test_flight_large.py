@@ -110,8 +110,13 @@ def test_near_q_div_the_direct_solve_answers(monkeypatch):
 
 def test_an_unconverged_gmres_falls_back_to_the_direct_solve(monkeypatch):
     """With one solve allowed, GMRES cannot reach GMRES_ACCEPT: it declines
-    (None) and the direct solve answers, to the bit."""
+    (None) and the direct solve answers, to the bit.  (GMRES serves the
+    pencil factored at 0: with its LU at the flight q the margin is a rank-2
+    change solved directly, tests/unit/test_flight_shift.py.)"""
     v = _vehicle(64, couple=True)
+    monkeypatch.setattr(
+        flight, "_divergence_pencil", lambda b, N0, N1, q: flight._Equilibrated(N0, N1)
+    )
     monkeypatch.setattr(flight, "MARGIN_GMRES_MAXITER", 1)
     new, used, direct = _margins(v, 0.5, monkeypatch, body_moment=True, **TERMS)
     assert used == [False]

@@ -1,0 +1,248 @@
+"""The divergence pencil factored at the flight q (a shift) from
+``flight.MARGIN_GMRES_MIN`` stations, and the shift-inverted root search.
+
+With the LU of N(sigma) = N0 + sigma N1, the roots t of det(N0 + t N1) = 0
+are t = sigma + 1/mu over the eigenvalues mu of -N(sigma)^-1 N1 (condensed to
+the load rows): (N0 + t N1) v = 0 <=> (N0 + sigma N1) v = -(t - sigma) N1 v.
+ARPACK's eigenvalues of largest |mu| are the roots nearest sigma, every one
+within R = 1/min |mu| of it; the disk of radius R about sigma holds the real
+interval |t| <= R - sigma, so only roots inside it may be chosen (a smaller
+positive root outside the disk may not have been computed).  These tests hold
+
+* the search to roots known by construction (an operator with a prescribed
+  spectrum, shifted and unshifted): roots nearest sigma complex or negative,
+  and a cluster about sigma that hides the wanted root between 0 and sigma
+  (the search must start over unshifted, or warn);
+* the shifted pencil to the unshifted one (another operator, another LU) and
+  its flexible margin (a rank-2 change of N(q)'s LU) to the margin system's
+  own direct solve (LAPACK's banded LU in station order), to 1e-10, on RAM
+  III refined to about 2000 stations with thrust, drag, base drag, the
+  pitch-rate crossflow (every reading of the axial loads) and the body
+  couple, below and beyond q_div;
+* a singular N(sigma) (sigma a root): the pencil is not shifted.
+"""
+
+from dataclasses import replace
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import scipy.sparse
+
+import lvlib
+from lvlib.model import refine_stations
+from lvlib.stability import flight
+from lvlib.stability.roots import Condensed, find_root, smallest_positive
+
+SPEED = 600.0  # m/s
+TERMS = dict(thrust=2e5, drag=True, crossflow=True, speed=SPEED)
+
+
+def _block(mu):
+    """A real block-diagonal matrix with eigenvalues ``mu`` (a complex pair
+    given once, as a + bi: the block [[a, b], [-b, a]])."""
+    n = sum(2 if np.imag(z) else 1 for z in mu)
+    K = np.zeros((n, n))
+    i = 0
+    for z in mu:
+        if np.imag(z):
+            a, b = z.real, z.imag
+            K[i : i + 2, i : i + 2] = [[a, b], [-b, a]]
+            i += 2
+        else:
+            K[i, i] = z.real
+            i += 1
+    return K
+
+
+def _ops(roots, sigma, tail):
+    """The condensed operators of a pencil with the given finite roots
+    (complex ones once, as a + bi) plus ``tail`` real roots spread over
+    [1e3, 1e6] (so that both operators have more than DENSE_MAX rows and go
+    to ARPACK): the unshifted one (eigenvalues 1/t) and the one shifted to
+    sigma (1/(t - sigma)), with a counter of how often the unshifted one is
+    asked for."""
+    roots = list(roots) + list(np.geomspace(1e3, 1e6, tail))
+    K0 = _block([1.0 / t for t in roots])
+    Ks = _block([1.0 / (t - sigma) for t in roots])
+    calls = []
+
+    def unshifted():
+        calls.append(1)
+        return Condensed(K0.shape[0], matvec=lambda y: K0 @ y)
+
+    shifted = Condensed(
+        Ks.shape[0], matvec=lambda y: Ks @ y, shift=sigma, unshifted=unshifted
+    )
+    return shifted, unshifted, calls
+
+
+def test_roots_nearest_the_shift_complex_or_negative():
+    """sigma = 10; the roots nearest it are 10 +/- 0.5i, 9.5 +/- 2i and -1
+    (not wanted: complex or negative), the smallest positive root is 14.
+    The shifted search finds 14, certified (every root with |t| up to R -
+    sigma was computed), without starting over; the unshifted agrees."""
+    sigma = 10.0
+    shifted, unshifted, calls = _ops(
+        [10 + 0.5j, 9.5 + 2j, -1.0, 14.0, 40.0, -60.0], sigma, 400
+    )
+    r = find_root(shifted)
+    assert r.value == pytest.approx(14.0, rel=1e-12)
+    assert r.searched >= 14.0
+    assert calls == []
+    assert find_root(unshifted()).value == pytest.approx(14.0, rel=1e-12)
+
+
+def test_a_negative_root_between_does_not_hide_the_wanted_one():
+    """Roots -2, 3 and 5, sigma = 4 (past the smallest positive root 3, as
+    a flight q beyond q_div): the wanted root lies between 0 and sigma and is
+    found from the shifted operator."""
+    shifted, _, calls = _ops([-2.0, 3.0, 5.0, 9.0], 4.0, 400)
+    r = find_root(shifted)
+    assert r.value == pytest.approx(3.0, rel=1e-12)
+    assert calls == []
+
+
+def test_a_cluster_about_the_shift_starts_over_unshifted():
+    """sigma = 100 with 40 roots within 5 of it: the 16 nearest (the most a
+    shifted search asks for) reach no farther than 100 +/- 5, so the smallest
+    positive root 1 (between 0 and sigma) is not certified: the search starts
+    over unshifted and finds it.  Without an unshifted operator to fall back
+    on, it warns and reports none, never a root of the cluster as the
+    smallest."""
+    cluster = list(np.linspace(95.0, 105.0, 40))
+    shifted, _, calls = _ops([1.0] + cluster, 100.0, 300)
+    r = find_root(shifted)
+    assert calls == [1]
+    assert r.value == pytest.approx(1.0, rel=1e-12)
+    alone = replace(shifted, unshifted=None)
+    with pytest.warns(lvlib.AccuracyWarning, match="cannot be excluded"):
+        r = find_root(alone)
+    assert r.value is None
+    assert r.searched < 1.0  # nothing at or above the true root was claimed
+
+
+def _vehicle(factor: int, couple: bool):
+    """RAM III refined ``factor`` times, with a drag C_D S = 0.002 m x
+    C_N_alpha S + 1e-4 m^2 per station, a base drag of 0.3 m^2 and, with
+    ``couple``, a body couple s = 0.05 m x C_N_alpha S."""
+    v = refine_stations(lvlib.load_vehicle(lvlib.data_path("ram3")), factor)
+    v = replace(v, cd_s=0.002 * v.cna_s + 1e-4, base_cd_s=0.3)
+    if couple:
+        v = replace(v, cma_s=0.05 * v.cna_s)
+    return v
+
+
+def _unshifted(monkeypatch):
+    """flight_stability with the divergence pencil never shifted."""
+    monkeypatch.setattr(
+        flight,
+        "_divergence_pencil",
+        lambda beam, N0, N1, q: flight._Equilibrated(N0, N1),
+    )
+
+
+def _shift_used(monkeypatch):
+    """Record the shift of every divergence pencil flight_stability makes."""
+    shifts = []
+    make = flight._divergence_pencil
+
+    def spy(*a):
+        pencil = make(*a)
+        shifts.append(pencil.shift)
+        return pencil
+
+    monkeypatch.setattr(flight, "_divergence_pencil", spy)
+    return shifts
+
+
+@pytest.mark.parametrize("model", flight.AXIAL_MODELS)
+@pytest.mark.parametrize("couple", [False, True])
+@pytest.mark.parametrize("q_fraction", [0.3, 0.85, 1.5])
+def test_shifted_pencil_agrees_with_the_unshifted_and_the_direct_margin(
+    model, couple, q_fraction, monkeypatch
+):
+    """q_div from the pencil factored at q against the pencil factored at 0,
+    and the flexible margin (from N(q)'s LU below MARGIN_GMRES_INDEX q_div;
+    beyond q_div the direct solve) against the direct solve, to 1e-10."""
+    v = _vehicle(64, couple)
+    assert v.n_stations >= flight.MARGIN_GMRES_MIN
+    terms = dict(body_moment=couple, model=model, **TERMS)
+    with monkeypatch.context() as m:
+        _unshifted(m)
+        q_div = lvlib.flight_stability(v, **terms).q_div_Pa
+        q = q_fraction * q_div
+        old = lvlib.flight_stability(v, q=q, **terms)
+    with monkeypatch.context() as m:
+        m.setattr(flight, "_margin_gmres", lambda *a, **k: None)
+        direct = lvlib.flight_stability(v, q=q, **terms)
+    with monkeypatch.context() as m:
+        shifts = _shift_used(m)
+        new = lvlib.flight_stability(v, q=q, **terms)
+    assert shifts == [q]
+    assert new.q_div_Pa == pytest.approx(old.q_div_Pa, rel=1e-10)
+    assert new.q_div_Pa == pytest.approx(q_div, rel=1e-10)
+    assert new.static_margin_flexible_m == pytest.approx(
+        direct.static_margin_flexible_m, rel=1e-10
+    )
+    assert new.static_margin_flexible_m == pytest.approx(
+        old.static_margin_flexible_m, rel=1e-10
+    )
+
+
+def test_the_rank2_margin_falls_back_to_the_direct_solve(monkeypatch):
+    """With no refinement step allowed the rank-2 solve cannot show that
+    its margin has settled: it declines and the direct solve answers, to the
+    bit."""
+    v = _vehicle(64, couple=True)
+    terms = dict(body_moment=True, **TERMS)
+    q = 0.5 * lvlib.flight_stability(v, **terms).q_div_Pa
+    with monkeypatch.context() as m:
+        m.setattr(flight, "_margin_gmres", lambda *a, **k: None)
+        direct = lvlib.flight_stability(v, q=q, **terms)
+    used = []
+    gmres = flight._margin_gmres
+
+    def spy(*a, **k):
+        out = gmres(*a, **k)
+        used.append(out is not None)
+        return out
+
+    monkeypatch.setattr(flight, "_margin_gmres", spy)
+    monkeypatch.setattr(flight, "MARGIN_REFINE_STEPS", 0)
+    new = lvlib.flight_stability(v, q=q, **terms)
+    assert used == [False]
+    assert new.static_margin_flexible_m == direct.static_margin_flexible_m
+
+
+def test_small_vehicles_are_not_shifted(monkeypatch):
+    """Below MARGIN_GMRES_MIN stations (the golden outputs' sizes) the pencil
+    keeps its LU at 0, and without a flight q as well."""
+    v = _vehicle(16, couple=True)
+    assert v.n_stations < flight.MARGIN_GMRES_MIN
+    shifts = _shift_used(monkeypatch)
+    lvlib.flight_stability(v, body_moment=True, **TERMS)
+    big = _vehicle(64, couple=False)
+    lvlib.flight_stability(big, q=0.0, **TERMS)
+    assert shifts == [0.0, 0.0]
+
+
+def test_a_singular_shifted_pencil_is_not_shifted():
+    """N0 = I, N1 = -diag(1/t_i), t_i = 2 (i + 1)^2 (a beam's spacing), and
+    sigma = t_0 = 2: N(sigma) is exactly singular (its equilibrated entry
+    1/2 - 2 x 1/4 = 0), so the pencil falls back to its LU at 0, whose
+    smallest positive root is t_0.  At sigma = 1 it is shifted, and finds
+    the same root."""
+    n = 2000
+    t = 2.0 * np.arange(1, n + 1) ** 2.0
+    N0 = scipy.sparse.identity(n, format="csc")
+    N1 = scipy.sparse.diags_array(-1.0 / t, format="csc")
+    beam = SimpleNamespace(p=n)
+    pencil = flight._divergence_pencil(beam, N0, N1, 2.0)
+    assert pencil.shift == 0.0
+    r = flight._roots(N0, N1, smallest_positive, pencil=pencil)
+    assert r.value == pytest.approx(2.0, rel=1e-12)
+    shifted = flight._divergence_pencil(beam, N0, N1, 1.0)  # regular at 1
+    assert shifted.shift == 1.0
+    r = flight._roots(N0, N1, smallest_positive, pencil=shifted)
+    assert r.value == pytest.approx(2.0, rel=1e-12)
