@@ -10,12 +10,14 @@ With ``--large``: RAM III refined to p = 96,876 stations, with a thrust of
 2e5 N: powered-flight q_div and flexible margin (and all of
 ``flight_stability``) against the classical ``lvlib.assess`` of the same
 vehicle, side by side over the rounds, and the process's peak memory (target:
-within 5 times the classical, under 1 GB).  q_div + margin runs three
-times per round: as lvlib does it (the margin by GMRES preconditioned with
-the divergence pencil's LU, ``flight._margin_gmres``), with the margin's own
-direct solve (LAPACK's banded LU beyond ``flight.BANDED_MIN`` stations: the
-code before), and that with SuperLU for every system
-(``flight.BANDED_MIN = inf``, the switch kept for this comparison); the three
+within 5 times the classical, under 1 GB).  q_div + margin runs four
+times per round: as lvlib does it (the divergence pencil factored at the
+flight q, ``flight._divergence_pencil``, its roots shift-inverted and the
+margin a rank-2 change of its LU, ``flight._margin_gmres``), with the pencil
+factored at 0 (the margin by GMRES preconditioned with that LU: the code
+before), with the margin's own direct solve (LAPACK's banded LU beyond
+``flight.BANDED_MIN`` stations), and that with SuperLU for every system
+(``flight.BANDED_MIN = inf``, the switch kept for this comparison); the four
 margins are printed.
 
     .venv/bin/python benchmarks/flight.py [--rounds 3] [--large]
@@ -84,10 +86,11 @@ def large(rounds: int) -> None:
     q = v.dynamic_pressure
     banded_min = flight.BANDED_MIN
 
-    def pencil_only(shared, lu_min=banded_min):
+    def pencil_only(shared, lu_min=banded_min, shift=True):
         # what the target counts: q_div and the flexible margin with the terms,
-        # as flight_stability does them (shared: the margin by GMRES on the
-        # divergence pencil's LU; else by its own direct solve, as before)
+        # as flight_stability does them (shared: the margin from the divergence
+        # pencil's LU, at the flight q with ``shift`` (a rank-2 change), else
+        # at 0 (GMRES); not shared: by its own direct solve, as before)
         def run():
             flight.BANDED_MIN = lu_min
             try:
@@ -95,7 +98,10 @@ def large(rounds: int) -> None:
                 T, d, _, _ = flight.resolve_terms(v, thrust=2e5)
                 t = flight._Terms(C=v.cna_s, s=None, d=d, T=T, lam=0.0)
                 n0, n1 = flight._pencil_parts(beam, t)
-                pencil = flight._Equilibrated(n0, n1)
+                if shift:
+                    pencil = flight._divergence_pencil(beam, n0, n1, q)
+                else:
+                    pencil = flight._Equilibrated(n0, n1)
                 q_div = flight._roots(n0, n1, smallest_positive, pencil=pencil).value
                 if shared:
                     out.append(flight._flexible_margin(beam, t, q, pencil, q_div))
@@ -110,8 +116,9 @@ def large(rounds: int) -> None:
     cases = (
         ("classical assess", lambda: lvlib.assess(v)),
         ("flight q_div + margin", pencil_only(True)),
-        ("  direct margin (banded)", pencil_only(False)),
-        ("  direct, SuperLU only", pencil_only(False, math.inf)),
+        ("  LU at 0, GMRES margin", pencil_only(True, shift=False)),
+        ("  direct margin (banded)", pencil_only(False, shift=False)),
+        ("  direct, SuperLU only", pencil_only(False, math.inf, shift=False)),
         ("flight_stability (all)", lambda: lvlib.flight_stability(v, thrust=2e5)),
     )
     t = {name: [] for name, _ in cases}
@@ -124,14 +131,16 @@ def large(rounds: int) -> None:
     for name in t:
         print(f"{name:>24}: median {med[name]:.2f} s, min {min(t[name]):.2f} s")
     c = med["classical assess"]
-    m = out[:3]
+    m = out[:4]
     print(
-        f"flexible margin: {m[0]!r} (GMRES), {m[1]!r} (banded), {m[2]!r} "
-        f"(SuperLU): {abs(m[0] / m[1] - 1):.1e}, {abs(m[2] / m[1] - 1):.1e} apart"
+        f"flexible margin: {m[0]!r} (LU at q, rank 2), {m[1]!r} (LU at 0, GMRES), "
+        f"{m[2]!r} (banded), {m[3]!r} (SuperLU): {abs(m[0] / m[2] - 1):.1e}, "
+        f"{abs(m[1] / m[2] - 1):.1e}, {abs(m[3] / m[2] - 1):.1e} from the banded"
     )
     print(
         f"p = {v.n_stations}, {rounds} rounds, ratios of medians: q_div + margin "
-        f"/ classical {med['flight q_div + margin'] / c:.1f} (direct margin "
+        f"/ classical {med['flight q_div + margin'] / c:.1f} (LU at 0 "
+        f"{med['  LU at 0, GMRES margin'] / c:.1f}, direct margin "
         f"{med['  direct margin (banded)'] / c:.1f}, SuperLU only "
         f"{med['  direct, SuperLU only'] / c:.1f}), everything / classical "
         f"{med['flight_stability (all)'] / c:.1f} (target <= 5); peak RSS "

@@ -646,9 +646,9 @@ def _scaled(A, r: np.ndarray, c: np.ndarray):
     )
 
 
-def _positions(A, B) -> np.ndarray:
+def _positions(A, B) -> np.ndarray | None:
     """Where each entry of the canonical CSC B sits in the data of the
-    canonical CSC A, whose pattern holds B's."""
+    canonical CSC A, or None when A's pattern does not hold B's."""
     n = np.int64(A.shape[0])
     key_a = np.repeat(np.arange(A.shape[1], dtype=np.int64), np.diff(A.indptr))
     key_a *= n
@@ -657,10 +657,8 @@ def _positions(A, B) -> np.ndarray:
     key_b *= n
     key_b += B.indices
     pos = np.searchsorted(key_a, key_b)
-    if pos.size and not (
-        pos.max() < key_a.size and np.array_equal(key_a[pos], key_b)
-    ):  # pragma: no cover (every pencil assembled here has it)
-        raise ValueError("the parameter part's pattern is not in the pencil's")
+    if pos.size and not (pos.max() < key_a.size and np.array_equal(key_a[pos], key_b)):
+        return None
     return pos
 
 
@@ -683,10 +681,20 @@ class _Equilibrated:
 
     def __init__(self, A, B, shift: float = 0.0) -> None:
         self.shift = float(shift)
+        self._pos = None
         if self.shift == 0:
             self.r, self.c = _scalings(abs(A) + abs(B))
         else:
-            self.r, self.c = _scalings(abs(A) + self.shift * abs(B))
+            A, B = _canonical(A), _canonical(B)
+            self._pos = _positions(A, B)
+            if self._pos is None:
+                self.r, self.c = _scalings(abs(A) + self.shift * abs(B))
+            else:  # on A's pattern, without forming the sum
+                data = np.abs(A.data)
+                data[self._pos] += self.shift * np.abs(B.data)
+                self.r, self.c = _scalings(
+                    scipy.sparse.csc_array((data, A.indices, A.indptr), shape=A.shape)
+                )
         self.A, self.B = _scaled(A, self.r, self.c), _scaled(B, self.r, self.c)
         self._lu = self._S = None
 
@@ -701,9 +709,14 @@ class _Equilibrated:
             return self.A
         if self._S is None:
             A, B = self.A, self.B
-            data = A.data.copy()
-            data[_positions(A, B)] += self.shift * B.data
-            self._S = scipy.sparse.csc_array((data, A.indices, A.indptr), shape=A.shape)
+            if self._pos is None:  # B's pattern is not in A's
+                self._S = _canonical(A + self.shift * B)
+            else:
+                data = A.data.copy()
+                data[self._pos] += self.shift * B.data
+                self._S = scipy.sparse.csc_array(
+                    (data, A.indices, A.indptr), shape=A.shape
+                )
         return self._S
 
     @property
@@ -1428,9 +1441,10 @@ def _flexible_margin(
     """-thetaddot I / (q sum C alpha) at tail slope 1 (module docstring).
 
     From :data:`MARGIN_GMRES_MIN` stations, with the divergence pencil's LU
-    (``pencil``, of N0 + q N1) and q at most :data:`MARGIN_GMRES_INDEX`
-    q_div, by :func:`_margin_gmres`; else (and when that does not converge)
-    by a direct solve of the margin system.
+    (``pencil``, of N0 + q N1: at the flight q, :func:`_divergence_pencil`,
+    or at 0) and q at most :data:`MARGIN_GMRES_INDEX` q_div, by
+    :func:`_margin_gmres`; else (and when that does not settle) by a direct
+    solve of the margin system.
     """
     if (
         pencil is not None
@@ -1458,22 +1472,28 @@ def _flexible_margin(
 def _margin_gmres(
     beam: SparseBeam, t: _Terms, q: float, pencil: _Equilibrated
 ) -> float | None:
-    """The flexible margin at q > 0 [m] from the margin system solved by
-    GMRES, preconditioned with the LU of the divergence pencil's N0; None
-    when it does not converge (the caller then solves directly).
+    """The flexible margin at q > 0 [m] from the margin system solved with
+    the LU of the divergence pencil: a rank-2 change of it when that LU is of
+    N(q) itself (``pencil.shift`` = q, :func:`_rank2_solver`), else GMRES
+    preconditioned with it (below); None when that does not settle (the
+    caller then solves directly).
 
     The margin system at q is the pencil N(q) = N0 + q N1 with its two
     closure columns (psi, a') replaced by (a_z: the pencil's a' column at q;
     thetaddot: m (x - x_cg)), so that in the pencil's equilibration
     (diag(r) . diag(c), the new closure unknowns scaled to columns of largest
-    entry 1) it is A_s + P_R^T E, with E nonzero only on the load rows R.
-    Right-preconditioned by A_s, A_s y = P_R^T u leaves the r unknowns u_R:
+    entry 1) it is S + P_R^T E, with S = A_s + sigma B_s the factored matrix
+    (sigma = ``pencil.shift``) and E nonzero only on the load rows R: (q -
+    sigma) B_R and the replaced closure columns, a rank-2 term alone when
+    sigma = q.  Else, right-preconditioned by S, S y = P_R^T u leaves the r
+    unknowns u_R:
 
-        (I + E A_s^{-1} P_R^T) u_R = r b_R,
+        (I + E S^{-1} P_R^T) u_R = r b_R,
 
     (the right-hand side is zero off the load rows), whose operator is, but
-    for a rank-2 term, I + q B_R A_s^{-1} P_R^T: eigenvalues 1 - q / q_i over
-    the pencil's roots q_i, clustered at 1, so that GMRES converges in a few
+    for a rank-2 term, I + q B_R A_s^{-1} P_R^T at sigma = 0: eigenvalues
+    1 - q / q_i over the pencil's roots q_i, clustered at 1, so that GMRES
+    converges in a few
     solves while q stays away from q_div (7 to 9 on RAM III: with thrust at
     p = 96,876; with thrust, drag, crossflow and couple at p = 1985).  GMRES
     stops at GMRES_RTOL or after MARGIN_GMRES_MAXITER solves; the result is

@@ -266,7 +266,9 @@ def _dense_eigenvalues(op: Condensed) -> np.ndarray:
 
 
 def _arnoldi(op: Condensed, kk: int) -> np.ndarray:
-    """ARPACK's kk eigenvalues of largest magnitude of the operator."""
+    """ARPACK's kk eigenvalues of largest magnitude of the operator (a Krylov
+    basis of max(2 kk + 1, 20) vectors: at p = 96,876 fewer take more solves,
+    benchmarks/README.md)."""
     r = op.size
 
     def matvec(y):
