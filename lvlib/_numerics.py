@@ -17,6 +17,7 @@ __all__ = [
     "ARNOLDI_K",
     "ARNOLDI_K_MAX",
     "ARNOLDI_SHIFT_K_MAX",
+    "ARNOLDI_SHIFT_PROBE",
     "GMRES_ACCEPT",
     "GMRES_RTOL",
     "NEUTRAL_TOL",
@@ -82,6 +83,13 @@ ARNOLDI_K_MAX = 64
 #: starts over unshifted: the roots nearest the shift are not those nearest
 #: 0, and more of them rarely reach back to 0 sooner than a new search does.
 ARNOLDI_SHIFT_K_MAX = 2 * ARNOLDI_K
+#: ... and it starts with a probe: (k, Krylov basis, restarts) = (4, 12, 2);
+#: when ARPACK has not converged within them, or the roots found do not
+#: certify the wanted one, it goes on with ARNOLDI_K.  The roots of a beam
+#: grow fast, so that the few nearest the shift usually settle the question
+#: (RAM III with thrust at p = 96,876: 13 solves instead of 21; on a vehicle
+#: that barely diverges the probe's restarts are what it costs).
+ARNOLDI_SHIFT_PROBE = (4, 12, 2)
 
 
 def is_real(z: np.ndarray | complex, tol: float = REAL_TOL) -> np.ndarray:

@@ -44,6 +44,7 @@ from .._numerics import (
     ARNOLDI_K,
     ARNOLDI_K_MAX,
     ARNOLDI_SHIFT_K_MAX,
+    ARNOLDI_SHIFT_PROBE,
     ZERO_TOL,
     is_real,
     roundoff,
@@ -265,10 +266,13 @@ def _dense_eigenvalues(op: Condensed) -> np.ndarray:
     return re + 1j * im
 
 
-def _arnoldi(op: Condensed, kk: int) -> np.ndarray:
+def _arnoldi(
+    op: Condensed, kk: int, ncv: int = 20, maxiter: int | None = None
+) -> np.ndarray:
     """ARPACK's kk eigenvalues of largest magnitude of the operator (a Krylov
-    basis of max(2 kk + 1, 20) vectors: at p = 96,876 fewer take more solves,
-    benchmarks/README.md)."""
+    basis of max(2 kk + 1, ``ncv``) vectors: for the search's k = 8, fewer
+    than 20 take more solves at p = 96,876, benchmarks/README.md), in at
+    most ``maxiter`` restarts (ArpackNoConvergence beyond)."""
     r = op.size
 
     def matvec(y):
@@ -280,7 +284,8 @@ def _arnoldi(op: Condensed, kk: int) -> np.ndarray:
         k=kk,
         which="LM",
         v0=np.ones(r),  # reproducible results
-        ncv=min(r, max(2 * kk + 1, 20)),
+        ncv=min(r, max(2 * kk + 1, ncv)),
+        maxiter=maxiter,
         return_eigenvectors=False,
     )
 
@@ -316,10 +321,19 @@ def _find_shifted(
     sigma = float(op.shift)
     r = op.size
     dense = dense_path(r)
-    k = ARNOLDI_K
+    k = ARNOLDI_SHIFT_PROBE[0]
     while True:
         kk = r if dense else min(k, r - 2)
-        mu = _dense_eigenvalues(op) if dense else _arnoldi(op, kk)
+        if dense:
+            mu = _dense_eigenvalues(op)
+        elif k < ARNOLDI_K:  # the probe: a small basis, few restarts
+            try:
+                mu = _arnoldi(op, kk, *ARNOLDI_SHIFT_PROBE[1:])
+            except scipy.sparse.linalg.ArpackNoConvergence:
+                k = ARNOLDI_K
+                continue
+        else:
+            mu = _arnoldi(op, kk)
         mag = np.abs(mu)
         scale = float(mag.max(initial=0.0))
         if scale == 0:  # det(A + t B) does not vanish at any finite t
