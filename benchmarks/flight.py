@@ -86,27 +86,40 @@ def large(rounds: int) -> None:
     q = v.dynamic_pressure
     banded_min = flight.BANDED_MIN
 
-    def pencil_only(shared, lu_min=banded_min, shift=True):
+    splits = {}
+
+    def pencil_only(name, shared, lu_min=banded_min, shift=True):
         # what the target counts: q_div and the flexible margin with the terms,
         # as flight_stability does them (shared: the margin from the divergence
         # pencil's LU, at the flight q with ``shift`` (a rank-2 change), else
-        # at 0 (GMRES); not shared: by its own direct solve, as before)
+        # at 0 (GMRES); not shared: by its own direct solve, as before), with
+        # perf_counter splits
         def run():
             flight.BANDED_MIN = lu_min
             try:
+                at = [time.perf_counter()]
                 beam = SparseBeam(v)
                 T, d, _, _ = flight.resolve_terms(v, thrust=2e5)
                 t = flight._Terms(C=v.cna_s, s=None, d=d, T=T, lam=0.0)
                 n0, n1 = flight._pencil_parts(beam, t)
+                at.append(time.perf_counter())
                 if shift:
                     pencil = flight._divergence_pencil(beam, n0, n1, q)
                 else:
                     pencil = flight._Equilibrated(n0, n1)
+                at.append(time.perf_counter())
+                _ = pencil.lu
+                at.append(time.perf_counter())
                 q_div = flight._roots(n0, n1, smallest_positive, pencil=pencil).value
+                at.append(time.perf_counter())
                 if shared:
                     out.append(flight._flexible_margin(beam, t, q, pencil, q_div))
                 else:
                     out.append(flight._flexible_margin(beam, t, q))
+                at.append(time.perf_counter())
+                splits.setdefault(name, []).append(
+                    [b - a for a, b in zip(at[:-1], at[1:], strict=True)]
+                )
             finally:
                 flight.BANDED_MIN = banded_min
 
@@ -115,10 +128,13 @@ def large(rounds: int) -> None:
     out = []
     cases = (
         ("classical assess", lambda: lvlib.assess(v)),
-        ("flight q_div + margin", pencil_only(True)),
-        ("  LU at 0, GMRES margin", pencil_only(True, shift=False)),
-        ("  direct margin (banded)", pencil_only(False, shift=False)),
-        ("  direct, SuperLU only", pencil_only(False, math.inf, shift=False)),
+        ("flight q_div + margin", pencil_only("LU at q", True)),
+        ("  LU at 0, GMRES margin", pencil_only("LU at 0", True, shift=False)),
+        ("  direct margin (banded)", pencil_only("banded", False, shift=False)),
+        (
+            "  direct, SuperLU only",
+            pencil_only("SuperLU", False, math.inf, shift=False),
+        ),
         ("flight_stability (all)", lambda: lvlib.flight_stability(v, thrust=2e5)),
     )
     t = {name: [] for name, _ in cases}
@@ -130,6 +146,13 @@ def large(rounds: int) -> None:
     med = {k: statistics.median(x) for k, x in t.items()}
     for name in t:
         print(f"{name:>24}: median {med[name]:.2f} s, min {min(t[name]):.2f} s")
+    for name, rows in splits.items():
+        m = [statistics.median(x) for x in zip(*rows, strict=True)]
+        print(
+            f"{name:>24}: medians of SparseBeam + assembly {m[0]:.3f} s, "
+            f"equilibration (+ LU of N(q)) {m[1]:.3f}, LU {m[2]:.3f}, roots "
+            f"{m[3]:.3f}, margin {m[4]:.3f}"
+        )
     c = med["classical assess"]
     m = out[:4]
     print(
