@@ -211,6 +211,14 @@ def find_root(
         The root (None if none) and the |t| up to which every root was
         examined.  Both LAPACK's and ARPACK's eigenvalues are backward
         stable for the operator.
+
+    Notes
+    -----
+    A shifted operator (``op.shift`` = sigma, eigenvalues 1/(t - sigma)) is
+    searched by :func:`_find_shifted`: only the roots with |t| <= R - sigma
+    are chosen from (R: the radius about sigma within which every root was
+    computed), starting with the probe ARNOLDI_SHIFT_PROBE, and over on
+    ``op.unshifted()`` when that does not certify the wanted root.
     """
     r = op.size
     if r == 0:
@@ -314,7 +322,9 @@ def _find_shifted(
     them: that is the ``searched`` bound, and ``select`` (which chooses by the
     smallest |t| its rule admits) is applied to the roots inside it only.
     A root outside it is not certified (a smaller one may not have been
-    computed): k is doubled up to ARNOLDI_SHIFT_K_MAX, then the search starts
+    computed).  The first ARPACK call is the probe ARNOLDI_SHIFT_PROBE (k,
+    basis, restarts); unconverged or not certifying, it goes on with k =
+    ARNOLDI_K, doubled up to ARNOLDI_SHIFT_K_MAX, then the search starts
     over on ``op.unshifted()`` (without one, an AccuracyWarning as for an
     unsettled unshifted search).
     """

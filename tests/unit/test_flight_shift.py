@@ -122,6 +122,37 @@ def test_a_cluster_about_the_shift_starts_over_unshifted():
     assert r.searched < 1.0  # nothing at or above the true root was claimed
 
 
+def test_an_unconverged_probe_goes_on_with_the_full_search(monkeypatch):
+    """The shifted search's first ARPACK call (the probe: a small basis, few
+    restarts) may stop short (ArpackNoConvergence); the search then goes on
+    with ARNOLDI_K eigenvalues, never reporting what the probe did not
+    settle.  With a basis of 9 and one restart, 30 roots packed within 1 % of
+    one another (1 to 1.01, sigma = 0.5) cannot converge in the probe; the
+    16 nearest sigma then lie within R = 0.506 of it, which certifies only
+    |t| <= R - sigma = 0.006, so the search starts over unshifted and finds
+    the smallest, 1."""
+    from lvlib.stability import roots
+
+    raised = []
+    arnoldi = roots._arnoldi
+
+    def spy(*a, **k):
+        try:
+            return arnoldi(*a, **k)
+        except roots.scipy.sparse.linalg.ArpackNoConvergence:
+            raised.append(a[1])
+            raise
+
+    monkeypatch.setattr(roots, "_arnoldi", spy)
+    monkeypatch.setattr(roots, "ARNOLDI_SHIFT_PROBE", (4, 9, 1))
+    shifted, unshifted, calls = _ops(list(np.linspace(1.0, 1.01, 30)), 0.5, 400)
+    r = find_root(shifted)
+    assert raised == [4]
+    assert calls == [1]
+    assert r.value == pytest.approx(1.0, rel=1e-12)
+    assert find_root(unshifted()).value == pytest.approx(1.0, rel=1e-12)
+
+
 def _vehicle(factor: int, couple: bool):
     """RAM III refined ``factor`` times, with a drag C_D S = 0.002 m x
     C_N_alpha S + 1e-4 m^2 per station, a base drag of 0.3 m^2 and, with
