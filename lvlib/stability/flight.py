@@ -310,6 +310,9 @@ MARGIN_GMRES_INDEX = 0.9
 #: solve (RAM III with thrust: 5.8 against 5.6 ms at p = 497, 10.9 against
 #: 13.4 ms at 1985, 48 against 86 ms at 19,841), and the continuous limits of
 #: the golden CLI outputs (meshes up to 545 stations) keep their arithmetic.
+#: From this many stations, too, the divergence pencil is factored at the
+#: flight q (:func:`_divergence_pencil`), and the margin is then a rank-2
+#: change of that LU rather than a GMRES solve.
 MARGIN_GMRES_MIN = 1000
 MARGIN_GMRES_MAXITER = 20
 #: Its refinement: the relative tolerance of each step's correction (which
