@@ -16,6 +16,8 @@ from .errors import VehicleDataError
 __all__ = [
     "ARNOLDI_K",
     "ARNOLDI_K_MAX",
+    "ARNOLDI_SHIFT_K_MAX",
+    "ARNOLDI_SHIFT_PROBE",
     "GMRES_ACCEPT",
     "GMRES_RTOL",
     "NEUTRAL_TOL",
@@ -76,6 +78,18 @@ GMRES_ACCEPT = 1e3 * GMRES_RTOL
 #: ARNOLDI_K_MAX.
 ARNOLDI_K = 8
 ARNOLDI_K_MAX = 64
+#: A shift-inverted search (:func:`lvlib.stability.roots.find_root` with a
+#: shift) that has not certified the wanted root with this many eigenvalues
+#: starts over unshifted: the roots nearest the shift are not those nearest
+#: 0, and more of them rarely reach back to 0 sooner than a new search does.
+ARNOLDI_SHIFT_K_MAX = 2 * ARNOLDI_K
+#: ... and it starts with a probe: (k, Krylov basis, restarts) = (4, 12, 2);
+#: when ARPACK has not converged within them, or the roots found do not
+#: certify the wanted one, it goes on with ARNOLDI_K.  The roots of a beam
+#: grow fast, so that the few nearest the shift usually settle the question
+#: (RAM III with thrust at p = 96,876: 13 solves instead of 21; on a vehicle
+#: that barely diverges the probe's restarts are what it costs).
+ARNOLDI_SHIFT_PROBE = (4, 12, 2)
 
 
 def is_real(z: np.ndarray | complex, tol: float = REAL_TOL) -> np.ndarray:
