@@ -1,12 +1,17 @@
 """Random valid vehicles for property-based tests (hypothesis) and seeded checks,
-and reading which modes an AccuracyWarning names."""
+reading which modes an AccuracyWarning names, and the refined RAM III with drag
+of the large powered-flight tests."""
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 from hypothesis import strategies as st
 
+import lvlib
 from lvlib import Vehicle
+from lvlib.model import refine_stations
 
 
 def random_vehicle(
@@ -255,3 +260,14 @@ def lifting_vehicle(rng: np.random.Generator, p: int) -> Vehicle:
         joint_kappa=rng.uniform(1e-9, 1e-7, nj),
         cna_s=c,
     )
+
+
+def refined_ram3_with_drag(factor: int, couple: bool) -> Vehicle:
+    """RAM III refined ``factor`` times, with a drag C_D S = 0.002 m x
+    C_N_alpha S + 1e-4 m^2 per station, a base drag of 0.3 m^2 and, with
+    ``couple``, a body couple s = 0.05 m x C_N_alpha S."""
+    v = refine_stations(lvlib.load_vehicle(lvlib.data_path("ram3")), factor)
+    v = replace(v, cd_s=0.002 * v.cna_s + 1e-4, base_cd_s=0.3)
+    if couple:
+        v = replace(v, cma_s=0.05 * v.cna_s)
+    return v

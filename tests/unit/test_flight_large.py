@@ -17,23 +17,12 @@ must be what answers, and it must be the only path below
 from dataclasses import replace
 
 import pytest
+from strategies import refined_ram3_with_drag
 
 import lvlib
-from lvlib.model import refine_stations
 from lvlib.stability import flight
 
 SPEED = 600.0  # m/s
-
-
-def _vehicle(factor: int, couple: bool):
-    """RAM III refined ``factor`` times, with a drag C_D S = 0.002 m x
-    C_N_alpha S + 1e-4 m^2 per station, a base drag of 0.3 m^2 and, with
-    ``couple``, a body couple s = 0.05 m x C_N_alpha S."""
-    v = refine_stations(lvlib.load_vehicle(lvlib.data_path("ram3")), factor)
-    v = replace(v, cd_s=0.002 * v.cna_s + 1e-4, base_cd_s=0.3)
-    if couple:
-        v = replace(v, cma_s=0.05 * v.cna_s)
-    return v
 
 
 def _margins(v, q_fraction, monkeypatch, **terms):
@@ -68,7 +57,7 @@ TERMS = dict(thrust=2e5, drag=True, crossflow=True, speed=SPEED)
 def test_gmres_margin_agrees_with_the_direct_solve(
     model, couple, q_fraction, monkeypatch
 ):
-    v = _vehicle(64, couple)
+    v = refined_ram3_with_drag(64, couple)
     assert v.n_stations >= flight.MARGIN_GMRES_MIN
     new, used, direct = _margins(
         v, q_fraction, monkeypatch, body_moment=couple, model=model, **TERMS
@@ -78,7 +67,7 @@ def test_gmres_margin_agrees_with_the_direct_solve(
 
 
 def test_gmres_margin_agrees_at_20000_stations(monkeypatch):
-    v = _vehicle(640, couple=True)
+    v = refined_ram3_with_drag(640, couple=True)
     new, used, direct = _margins(v, 0.5, monkeypatch, body_moment=True, **TERMS)
     assert used == [True]
     assert new == pytest.approx(direct, rel=1e-10)
@@ -88,7 +77,7 @@ def test_gmres_margin_agrees_with_shear_deformation(monkeypatch):
     """The same with kappa G A = 50 m^-2 x EI on every stiffness row (the
     centreline slope then takes the shear strain: other angle-of-attack
     columns in the load rows)."""
-    v = _vehicle(64, couple=True)
+    v = refined_ram3_with_drag(64, couple=True)
     v = replace(v, kga=50.0 * v.ei)
     new, used, direct = _margins(v, 0.5, monkeypatch, body_moment=True, **TERMS)
     assert used == [True]
@@ -99,7 +88,7 @@ def test_near_q_div_the_direct_solve_answers(monkeypatch):
     """At q/q_div = 0.999 (above MARGIN_GMRES_INDEX) GMRES is not tried: the
     margin is the direct solve's, to the bit, and small and positive (it
     vanishes at q_div)."""
-    v = _vehicle(64, couple=False)
+    v = refined_ram3_with_drag(64, couple=False)
     new, used, direct = _margins(v, 0.999, monkeypatch, **TERMS)
     assert 0.999 > flight.MARGIN_GMRES_INDEX
     assert used == []
@@ -113,7 +102,7 @@ def test_an_unconverged_gmres_falls_back_to_the_direct_solve(monkeypatch):
     (None) and the direct solve answers, to the bit.  (GMRES serves the
     pencil factored at 0: with its LU at the flight q the margin is a rank-2
     change solved directly, tests/unit/test_flight_shift.py.)"""
-    v = _vehicle(64, couple=True)
+    v = refined_ram3_with_drag(64, couple=True)
     monkeypatch.setattr(
         flight, "_divergence_pencil", lambda b, N0, N1, q: flight._Equilibrated(N0, N1)
     )
@@ -126,7 +115,7 @@ def test_an_unconverged_gmres_falls_back_to_the_direct_solve(monkeypatch):
 def test_small_vehicles_keep_the_direct_solve(monkeypatch):
     """Below MARGIN_GMRES_MIN stations (the golden outputs' sizes) the margin
     is the direct solve's: GMRES is not tried."""
-    v = _vehicle(16, couple=True)
+    v = refined_ram3_with_drag(16, couple=True)
     assert flight.BANDED_MIN < v.n_stations < flight.MARGIN_GMRES_MIN
     new, used, direct = _margins(v, 0.5, monkeypatch, body_moment=True, **TERMS)
     assert used == []

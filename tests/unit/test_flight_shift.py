@@ -28,9 +28,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 import scipy.sparse
+from strategies import refined_ram3_with_drag
 
 import lvlib
-from lvlib.model import refine_stations
 from lvlib.stability import flight
 from lvlib.stability.roots import Condensed, find_root, smallest_positive
 
@@ -153,17 +153,6 @@ def test_an_unconverged_probe_goes_on_with_the_full_search(monkeypatch):
     assert find_root(unshifted()).value == pytest.approx(1.0, rel=1e-12)
 
 
-def _vehicle(factor: int, couple: bool):
-    """RAM III refined ``factor`` times, with a drag C_D S = 0.002 m x
-    C_N_alpha S + 1e-4 m^2 per station, a base drag of 0.3 m^2 and, with
-    ``couple``, a body couple s = 0.05 m x C_N_alpha S."""
-    v = refine_stations(lvlib.load_vehicle(lvlib.data_path("ram3")), factor)
-    v = replace(v, cd_s=0.002 * v.cna_s + 1e-4, base_cd_s=0.3)
-    if couple:
-        v = replace(v, cma_s=0.05 * v.cna_s)
-    return v
-
-
 def _unshifted(monkeypatch):
     """flight_stability with the divergence pencil never shifted."""
     monkeypatch.setattr(
@@ -196,7 +185,7 @@ def test_shifted_pencil_agrees_with_the_unshifted_and_the_direct_margin(
     """q_div from the pencil factored at q against the pencil factored at 0,
     and the flexible margin (from N(q)'s LU below MARGIN_GMRES_INDEX q_div;
     beyond q_div the direct solve) against the direct solve, to 1e-10."""
-    v = _vehicle(64, couple)
+    v = refined_ram3_with_drag(64, couple)
     assert v.n_stations >= flight.MARGIN_GMRES_MIN
     terms = dict(body_moment=couple, model=model, **TERMS)
     with monkeypatch.context() as m:
@@ -225,7 +214,7 @@ def test_the_rank2_margin_falls_back_to_the_direct_solve(monkeypatch):
     """With no refinement step allowed the rank-2 solve cannot show that
     its margin has settled: it declines and the direct solve answers, to the
     bit."""
-    v = _vehicle(64, couple=True)
+    v = refined_ram3_with_drag(64, couple=True)
     terms = dict(body_moment=True, **TERMS)
     q = 0.5 * lvlib.flight_stability(v, **terms).q_div_Pa
     with monkeypatch.context() as m:
@@ -249,11 +238,11 @@ def test_the_rank2_margin_falls_back_to_the_direct_solve(monkeypatch):
 def test_small_vehicles_are_not_shifted(monkeypatch):
     """Below MARGIN_GMRES_MIN stations (the golden outputs' sizes) the pencil
     keeps its LU at 0, and without a flight q as well."""
-    v = _vehicle(16, couple=True)
+    v = refined_ram3_with_drag(16, couple=True)
     assert v.n_stations < flight.MARGIN_GMRES_MIN
     shifts = _shift_used(monkeypatch)
     lvlib.flight_stability(v, body_moment=True, **TERMS)
-    big = _vehicle(64, couple=False)
+    big = refined_ram3_with_drag(64, couple=False)
     lvlib.flight_stability(big, q=0.0, **TERMS)
     assert shifts == [0.0, 0.0]
 
