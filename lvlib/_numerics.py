@@ -17,6 +17,7 @@ __all__ = [
     "ARNOLDI_K",
     "ARNOLDI_K_MAX",
     "ARNOLDI_SHIFT_K_MAX",
+    "ARNOLDI_SHIFT_MAXITER",
     "ARNOLDI_SHIFT_PROBE",
     "GMRES_ACCEPT",
     "GMRES_RTOL",
@@ -90,6 +91,12 @@ ARNOLDI_SHIFT_K_MAX = 2 * ARNOLDI_K
 #: (RAM III with thrust at p = 96,876: 13 solves instead of 21; on a vehicle
 #: that barely diverges the probe's restarts are what it costs).
 ARNOLDI_SHIFT_PROBE = (4, 12, 2)
+#: ... and its later calls stop after this many restarts (a k = 8 basis of 20
+#: vectors: about 12 solves each) and start over unshifted: where the shifted
+#: eigenvalues cluster (a very stiff vehicle near or beyond its q_div),
+#: ARPACK's default of 10 r restarts took 11,001 iterations, 12 s, and then
+#: failed, on a fuzz vehicle whose unshifted search answers in 0.6 s.
+ARNOLDI_SHIFT_MAXITER = 30
 
 
 def is_real(z: np.ndarray | complex, tol: float = REAL_TOL) -> np.ndarray:

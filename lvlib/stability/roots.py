@@ -44,6 +44,7 @@ from .._numerics import (
     ARNOLDI_K,
     ARNOLDI_K_MAX,
     ARNOLDI_SHIFT_K_MAX,
+    ARNOLDI_SHIFT_MAXITER,
     ARNOLDI_SHIFT_PROBE,
     ZERO_TOL,
     is_real,
@@ -326,7 +327,8 @@ def _find_shifted(
     basis, restarts); unconverged or not certifying, it goes on with k =
     ARNOLDI_K, doubled up to ARNOLDI_SHIFT_K_MAX, then the search starts
     over on ``op.unshifted()`` (without one, an AccuracyWarning as for an
-    unsettled unshifted search).
+    unsettled unshifted search); so does a call after the probe that has
+    not converged within ARNOLDI_SHIFT_MAXITER restarts.
     """
     sigma = float(op.shift)
     r = op.size
@@ -343,7 +345,12 @@ def _find_shifted(
                 k = ARNOLDI_K
                 continue
         else:
-            mu = _arnoldi(op, kk)
+            try:
+                mu = _arnoldi(op, kk, maxiter=ARNOLDI_SHIFT_MAXITER)
+            except scipy.sparse.linalg.ArpackNoConvergence:
+                if op.unshifted is None:
+                    raise
+                return find_root(op.unshifted(), select, limit, warn, stacklevel + 1)
         mag = np.abs(mu)
         scale = float(mag.max(initial=0.0))
         if scale == 0:  # det(A + t B) does not vanish at any finite t

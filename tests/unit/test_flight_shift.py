@@ -22,13 +22,14 @@ positive root outside the disk may not have been computed).  These tests hold
 * a singular N(sigma) (sigma a root): the pencil is not shifted.
 """
 
+import warnings
 from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 import scipy.sparse
-from strategies import refined_ram3_with_drag
+from strategies import lifting_vehicle, refined_ram3_with_drag
 
 import lvlib
 from lvlib.stability import flight
@@ -266,3 +267,27 @@ def test_a_singular_shifted_pencil_is_not_shifted():
     assert shifted.shift == 1.0
     r = flight._roots(N0, N1, smallest_positive, pencil=shifted)
     assert r.value == pytest.approx(2.0, rel=1e-12)
+
+
+def test_an_unconverged_shifted_search_starts_over_unshifted(monkeypatch):
+    """A very stiff fuzz vehicle (tests/strategies.py's lifting_vehicle, seed
+    6, p = 1100: q_div = 2.46e11 Pa) at q = 0.95 q_div: the shifted
+    eigenvalues cluster, and ARPACK's k = 8 call did not converge in its
+    default 11,000 restarts (12 s, then ArpackNoConvergence out of
+    flight_stability).  Bounded by ARNOLDI_SHIFT_MAXITER, the search starts
+    over unshifted, as the docstring of find_root promises: the same q_div
+    and margin as the pencil never shifted."""
+    rng = np.random.default_rng(6)
+    v = lifting_vehicle(rng, 1100)
+    kw = dict(thrust=float(rng.uniform(0, 5e4)), drag=False, speed=300.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", lvlib.AccuracyWarning)  # round-off note
+        q = 0.95 * lvlib.flight_stability(v, **kw).q_div_Pa  # no q: not shifted
+        assert v.n_stations >= flight.MARGIN_GMRES_MIN
+        shifted = lvlib.flight_stability(v, q=q, **kw)
+        _unshifted(monkeypatch)
+        plain = lvlib.flight_stability(v, q=q, **kw)
+    assert shifted.q_div_Pa == pytest.approx(plain.q_div_Pa, rel=1e-10)
+    assert shifted.static_margin_flexible_m == pytest.approx(
+        plain.static_margin_flexible_m, rel=1e-9
+    )
