@@ -1935,6 +1935,26 @@ def _branch(br: _Node, sim: str, cfg: str, ctx: _Ctx) -> FlightHistory:
                 f"column {col!r}: must be {'>= 0 and ' if lo == 0 else ''}"
                 f"<= {hi:g} (got {a[i]:g})",
             )
+    # absolute pressure [Pa] and temperature [K] (OpenRocket stores SI): the
+    # flutter margin takes the pressure, and without an "Air density" column
+    # the density is p / (R T); zero or below (a temperature typed in deg C)
+    # would give a negative density, a q dropped as "none" and a flight
+    # reported at q = 0
+    for key in ("air pressure", "air temperature"):
+        if key not in bykey:
+            continue
+        a = bykey[key]
+        with np.errstate(invalid="ignore"):
+            bad = np.flatnonzero(~np.isnan(a) & ~((a > 0) & (a <= 1e100)))
+        if bad.size:
+            i = int(bad[0])
+            col = names[keys.index(key)]
+            unit = "Pa" if key == "air pressure" else "K"
+            raise ctx.err(
+                where[i],
+                f"column {col!r}: must be > 0 and <= 1e+100 (an absolute value "
+                f"in {unit}; got {a[i]:g})",
+            )
     if "air_density" not in named and {"air pressure", "air temperature"} <= set(bykey):
         named["air_density"] = bykey["air pressure"] / (
             287.058 * bykey["air temperature"]

@@ -376,6 +376,58 @@ def test_stored_flight_values_are_checked_in_the_ork(tmp_path, column, value, wh
     assert what in msg
 
 
+@pytest.mark.parametrize(
+    ("column", "value", "unit"),
+    [
+        ("Air temperature", -15.0, "K"),  # deg C typed for K
+        ("Air temperature", 0.0, "K"),
+        ("Air pressure", 0.0, "Pa"),
+        ("Air pressure", -101325.0, "Pa"),
+    ],
+)
+def test_air_pressure_and_temperature_are_absolute(tmp_path, column, value, unit):
+    """Without an "Air density" column lvlib derives rho = p / (R T) from the
+    stored air pressure and temperature, and the fin flutter margin takes the
+    pressure: a temperature of -15 (deg C for K) gave a negative density, a
+    q dropped as "none" and the whole flight reported at q = 0, and a zero
+    pressure a flutter margin of null, silently (review finding).  Both are
+    absolute values, > 0."""
+    cols = flight()
+    del cols["Air density"]
+    cols["Air pressure"] = np.full(11, 101325.0)
+    cols["Air temperature"] = np.full(11, 288.15)
+    cols[column] = np.full(11, value)
+    xml = w.document(
+        w.rocket(
+            w.stage(w.nosecone(0.15, R, 0.002, shape="conical"), w.bodytube(0.4, R, T))
+        ),
+        [w.simulation("S", cols)],
+    )
+    p = w.write_ork(tmp_path / "air.ork", xml)
+    with pytest.raises(VehicleDataError) as e:
+        read_ork(p)
+    msg = str(e.value)
+    assert "\n" not in msg and msg.startswith(str(p))
+    assert f"databranch/datapoint[1]: column {column!r}: must be > 0" in msg
+    assert f"in {unit}; got {value:g})" in msg
+
+
+def test_air_density_from_pressure_and_temperature(tmp_path):
+    """The same columns with valid values: rho = p / (287.058 T)."""
+    cols = flight()
+    del cols["Air density"]
+    cols["Air pressure"] = np.full(11, 101325.0)
+    cols["Air temperature"] = np.full(11, 288.15)
+    xml = w.document(
+        w.rocket(
+            w.stage(w.nosecone(0.15, R, 0.002, shape="conical"), w.bodytube(0.4, R, T))
+        ),
+        [w.simulation("S", cols)],
+    )
+    fl = read_ork(w.write_ork(tmp_path / "ok.ork", xml)).flight(0)
+    assert fl.air_density == pytest.approx(101325.0 / (287.058 * 288.15), rel=1e-15)
+
+
 def test_nan_in_stored_columns_is_still_no_value(tmp_path):
     """OpenRocket writes NaN where a quantity is undefined: kept as NaN."""
     cols = flight()
