@@ -523,10 +523,14 @@ def validate_joints(v, rows_file: str) -> None:
     at = typed_position
     bad = np.flatnonzero((v.joint_x < v.x[0]) | (v.joint_x > v.x[-1]))
     if bad.size:
+        # the vehicle's extent comes from rows_file: say so when it was
+        # changed after loading (the joint itself is still the file's)
+        changed = rows_file in getattr(v, "_changed", ())
+        extent = f"; {v._where(rows_file)}" if changed else ""
         raise VehicleDataError(
             f"{jf}, row {bad[0] + 1}, column x: joint at "
             f"{at(J, bad[0], v.joint_x[bad[0]])} is outside the vehicle "
-            f"({at(rows_file, 0, v.x[0])} to {at(rows_file, -1, v.x[-1])})"
+            f"({at(rows_file, 0, v.x[0])} to {at(rows_file, -1, v.x[-1])}{extent})"
         )
     bad = np.flatnonzero(~SIGN_RULES["kappa"].test(v.joint_kappa))
     if bad.size:

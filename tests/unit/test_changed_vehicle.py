@@ -110,3 +110,19 @@ def test_a_vehicle_built_in_code_keeps_its_messages():
         lambda: Vehicle("beam", x, np.ones(5), [0.0], [1e7], "step", cna_s=c)
     )
     assert msg == "stations.csv, row 3, column cna_s: value is not finite"
+
+
+def test_a_joint_outside_a_shortened_vehicle_says_the_vehicle_changed():
+    """ram3 cut to its first 10 stations: its joint at 5.38 m (joints.csv,
+    unchanged) lies beyond the new forward end.  The joint is still the
+    file's row, but the vehicle's extent is not the file's: the message says
+    which file the vehicle was changed after loading from (review finding:
+    it named the joint's row only, as if the data were the files')."""
+    ram = lvlib.load_vehicle(lvlib.data_path("ram3"))
+    with pytest.raises(VehicleDataError) as e:
+        replace(ram, x=ram.x[:10], mass=ram.mass[:10], cna_s=ram.cna_s[:10])
+    msg = str(e.value)
+    assert msg.startswith(f"{ram.path / 'joints.csv'}, row 1, column x: joint at ")
+    assert msg.endswith(
+        f"; vehicle ram3, changed after loading from {ram.path / 'stations.csv'})"
+    )
