@@ -64,6 +64,8 @@ FLIGHT_CONTINUOUS_RTOL = 1e-6
 #: Largest relative change of a number ``lvlib report`` quotes under a doubled
 #: mesh that passes without an AccuracyWarning: the report rounds to three
 #: significant digits, and the coarse mesh's error is about 4/3 of the change
-#: (second order), so beyond 2e-3 the third digit is no longer sure
-#: (:mod:`lvlib.trajectory`, "Accuracy").
+#: once the mesh is in its second-order range, so beyond 2e-3 the third digit
+#: is no longer sure (:mod:`lvlib.trajectory`, "Accuracy").  It is an
+#: estimate, not a bound: on a distributed folder crowded with table rows a
+#: review measured errors up to 3.3 times the change (that case warned).
 MESH_TOLERANCE = 2e-3
