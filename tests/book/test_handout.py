@@ -284,3 +284,56 @@ def test_key_prints_the_solutions_and_the_handout_pdf_does_not(
     assert _flat(make_pdf.KEY_BANNER) not in texts[False]
     for text in texts.values():
         assert _flat("Exercise") in text and _flat("Solution to Exercise") in text
+
+
+# a glue key as the prose quotes it: {glue:text}`key:.2f`, {glue}`key`
+GLUE_KEY = re.compile(r"\{glue(?::\w+)?\}`([\w-]+)")
+# cells whose code no edition shows (their outputs, a glue, show nothing either)
+UNSHOWN_CODE = {"remove-cell", "remove-input"}
+
+
+def _solution_only_keys(nb: dict, elsewhere: str) -> set[str]:
+    split = st.split_notebook(nb)
+    used = set(GLUE_KEY.findall("\n".join(split.solution_prose)))
+    return used - set(GLUE_KEY.findall("\n".join(split.rest))) - set(
+        re.findall(r"\.ipynb::([\w-]+)", elsewhere)
+    )
+
+
+def _shown_code_cells(nb: dict):
+    """(index, source) of the code cells whose code a page shows, folded or
+    not (``hide-input`` is only folded), outside gated solutions."""
+    gated = False
+    for i, cell in enumerate(nb.get("cells", [])):
+        text = "".join(cell.get("source", ""))
+        if cell.get("cell_type") == "markdown":
+            for line in text.splitlines():
+                m = st.OPEN.match(line.strip())
+                if m and m["name"] in ("solution-start", "solution-end"):
+                    gated = m["name"] == "solution-start"
+            continue
+        tags = set(cell.get("metadata", {}).get("tags", []))
+        if not gated and not tags & UNSHOWN_CODE:
+            yield i, text
+
+
+def test_no_solution_number_is_computed_in_shown_code() -> None:
+    """A number that only a solution quotes (a glue key used in no other prose)
+    is computed in a cell whose code no edition shows (``remove-cell``, or
+    ``remove-input`` for a pure glue), or inside a gated solution.  Folded
+    code (``hide-input``) is on the handout's page: a student who opens it
+    reads the formula of the answer.  Only keys written as literals
+    (``glue("key", ...)``) are found.  Needs no build."""
+    elsewhere = "".join(p.read_text(encoding="utf-8") for p in BOOK.glob("*.md"))
+    leaks = []
+    checked = 0
+    for path in NOTEBOOKS:
+        nb = json.loads(path.read_text(encoding="utf-8"))
+        keys = _solution_only_keys(nb, elsewhere)
+        checked += len(keys)
+        for i, text in _shown_code_cells(nb):
+            found = sorted(k for k in keys if f'"{k}"' in text)
+            if found:
+                leaks.append(f"{path.name}, cell {i}: {', '.join(found)}")
+    assert checked >= 20, f"only {checked} solution-only glue keys: extraction broken?"
+    assert not leaks, "solution numbers computed in shown code:\n" + "\n".join(leaks)
