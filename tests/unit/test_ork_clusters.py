@@ -343,6 +343,17 @@ def flight(n=11):
     }
 
 
+def with_flight(path, cols):
+    """A nose cone and a tube with one stored simulation of ``cols``."""
+    xml = w.document(
+        w.rocket(
+            w.stage(w.nosecone(0.15, R, 0.002, shape="conical"), w.bodytube(0.4, R, T))
+        ),
+        [w.simulation("S", cols)],
+    )
+    return w.write_ork(path, xml)
+
+
 @pytest.mark.parametrize(
     ("column", "value", "what"),
     [
@@ -361,13 +372,7 @@ def test_stored_flight_values_are_checked_in_the_ork(tmp_path, column, value, wh
     OverflowError; a negative density silently dropped q)."""
     cols = flight()
     cols[column] = np.full(11, value)
-    xml = w.document(
-        w.rocket(
-            w.stage(w.nosecone(0.15, R, 0.002, shape="conical"), w.bodytube(0.4, R, T))
-        ),
-        [w.simulation("S", cols)],
-    )
-    p = w.write_ork(tmp_path / "f.ork", xml)
+    p = with_flight(tmp_path / "f.ork", cols)
     with pytest.raises(VehicleDataError) as e:
         read_ork(p)
     msg = str(e.value)
@@ -397,13 +402,7 @@ def test_air_pressure_and_temperature_are_absolute(tmp_path, column, value, unit
     cols["Air pressure"] = np.full(11, 101325.0)
     cols["Air temperature"] = np.full(11, 288.15)
     cols[column] = np.full(11, value)
-    xml = w.document(
-        w.rocket(
-            w.stage(w.nosecone(0.15, R, 0.002, shape="conical"), w.bodytube(0.4, R, T))
-        ),
-        [w.simulation("S", cols)],
-    )
-    p = w.write_ork(tmp_path / "air.ork", xml)
+    p = with_flight(tmp_path / "air.ork", cols)
     with pytest.raises(VehicleDataError) as e:
         read_ork(p)
     msg = str(e.value)
@@ -418,13 +417,7 @@ def test_air_density_from_pressure_and_temperature(tmp_path):
     del cols["Air density"]
     cols["Air pressure"] = np.full(11, 101325.0)
     cols["Air temperature"] = np.full(11, 288.15)
-    xml = w.document(
-        w.rocket(
-            w.stage(w.nosecone(0.15, R, 0.002, shape="conical"), w.bodytube(0.4, R, T))
-        ),
-        [w.simulation("S", cols)],
-    )
-    fl = read_ork(w.write_ork(tmp_path / "ok.ork", xml)).flight(0)
+    fl = read_ork(with_flight(tmp_path / "ok.ork", cols)).flight(0)
     assert fl.air_density == pytest.approx(101325.0 / (287.058 * 288.15), rel=1e-15)
 
 
@@ -432,13 +425,7 @@ def test_nan_in_stored_columns_is_still_no_value(tmp_path):
     """OpenRocket writes NaN where a quantity is undefined: kept as NaN."""
     cols = flight()
     cols["Thrust"][3] = np.nan
-    xml = w.document(
-        w.rocket(
-            w.stage(w.nosecone(0.15, R, 0.002, shape="conical"), w.bodytube(0.4, R, T))
-        ),
-        [w.simulation("S", cols)],
-    )
-    fl = read_ork(w.write_ork(tmp_path / "n.ork", xml)).flight(0)
+    fl = read_ork(with_flight(tmp_path / "n.ork", cols)).flight(0)
     assert np.isnan(fl.thrust[3]) and fl.thrust[0] == 50.0
 
 
