@@ -551,7 +551,7 @@ class FigureDigest(str):
         p.text(str(self))
 
 
-def figure_digest(fig: Figure) -> FigureDigest:
+def figure_digest(fig: Figure, resolution: float = DIGEST_RESOLUTION) -> FigureDigest:
     """A short text that changes whenever a plotted curve of `fig` changes.
 
     Notebooks store their figures as PNG, which nbval does not compare; gluing
@@ -578,17 +578,26 @@ def figure_digest(fig: Figure) -> FigureDigest:
     ----------
     fig : matplotlib Figure
         The figure, after everything has been drawn into it.
+    resolution : float, optional
+        The rounding, as a fraction of each axis's span (default
+        :data:`DIGEST_RESOLUTION`).  A figure whose data carry more
+        round-off than ``resolution`` times the span (a convergence plot
+        down to where round-off is a percent of the error) takes a coarser
+        one, about ten times the round-off, so that its digest is the same
+        on every machine.
 
     Returns
     -------
     FigureDigest
         A ``str``: one line per axes and per artist, newline-separated.
     """
+    if not 0 < resolution < 1:
+        raise ValueError(f"resolution must be in (0, 1) (got {resolution!r})")
     width, height = fig.get_size_inches()
     axes = [ax for ax in fig.axes if ax.get_visible()]
     lines = [f"figure {width:.3g} x {height:.3g} in, {len(axes)} axes"]
     for k, ax in enumerate(axes):
-        lines += _axes_digest(ax, f"axes {k}")
+        lines += _axes_digest(ax, f"axes {k}", resolution)
     texts = [t.get_text() for t in fig.texts]
     for legend in fig.legends:
         texts += [t.get_text() for t in legend.get_texts()]
@@ -611,14 +620,16 @@ def _hash_text(texts: list[str]) -> str:
 
 
 class _Axis:
-    """Rounds one axis's data coordinates to DIGEST_RESOLUTION of its span."""
+    """Rounds one axis's data coordinates to ``resolution`` of its span."""
 
-    def __init__(self, scale: str, limits: tuple[float, float]) -> None:
+    def __init__(
+        self, scale: str, limits: tuple[float, float], resolution: float
+    ) -> None:
         self.log = scale == "log"
         lo, hi = sorted(float(v) for v in limits)
         if self.log:
             lo, hi = np.log10(max(lo, 1e-300)), np.log10(max(hi, 1e-300))
-        self.step = (hi - lo) * DIGEST_RESOLUTION or 1.0
+        self.step = (hi - lo) * resolution or 1.0
 
     def round(self, values: np.ndarray) -> np.ndarray:
         """Integers; non-finite values (and values <= 0 on a log axis) as a
@@ -644,13 +655,13 @@ class _Axis:
         return f"[{self.value(int(q.min()))}, {self.value(int(q.max()))}]"
 
 
-def _axes_digest(ax: Axes, name: str) -> list[str]:
+def _axes_digest(ax: Axes, name: str, resolution: float) -> list[str]:
     from matplotlib.collections import Collection, PathCollection
     from matplotlib.image import AxesImage
     from matplotlib.patches import FancyArrowPatch, Patch
 
-    ax_x = _Axis(ax.get_xscale(), ax.get_xlim())
-    ax_y = _Axis(ax.get_yscale(), ax.get_ylim())
+    ax_x = _Axis(ax.get_xscale(), ax.get_xlim(), resolution)
+    ax_y = _Axis(ax.get_yscale(), ax.get_ylim(), resolution)
     xlim = ax_x.span(ax_x.round(ax.get_xlim()))
     ylim = ax_y.span(ax_y.round(ax.get_ylim()))
     out = [f"{name}: x {ax.get_xscale()} {xlim}, y {ax.get_yscale()} {ylim}"]
@@ -671,7 +682,7 @@ def _axes_digest(ax: Axes, name: str) -> list[str]:
             # a scatter: one marker placed at each offset, with its size
             sizes = np.asarray(coll.get_sizes(), dtype=float)
             top = sizes.max() if sizes.size and sizes.max() > 0 else 1.0
-            rel = np.round(sizes / top / DIGEST_RESOLUTION)
+            rel = np.round(sizes / top / resolution)
             xy("scatter", coll.get_label(), coll.get_offsets(), rel)
         elif isinstance(coll, Collection):
             paths = [p.vertices for p in coll.get_paths()]
@@ -686,7 +697,7 @@ def _axes_digest(ax: Axes, name: str) -> list[str]:
         if isinstance(image, AxesImage):
             arr = np.ma.filled(np.ma.asarray(image.get_array(), dtype=float), np.nan)
             lo, hi = image.get_clim()
-            step = (hi - lo) * DIGEST_RESOLUTION or 1.0
+            step = (hi - lo) * resolution or 1.0
             q = np.where(np.isfinite(arr), np.round(arr / step), 0)
             out.append(f"  image {arr.shape} #{_hash(q)}")
     texts = [t.get_text() for t in ax.texts]

@@ -330,6 +330,38 @@ def test_figure_digest_sees_a_changed_curve(log: bool) -> None:
     assert differ == [2], (base, changed)  # line 2: the first curve
 
 
+def test_figure_digest_at_a_coarser_resolution() -> None:
+    """resolution=1e-2 (book chapter 3's convergence plot, whose finest
+    points carry round-off of a few tenths of a percent): a point of a
+    log-log curve moved by 1e-3 decade keeps the digest; moved by 5e-2 of the
+    span it changes it; a resolution outside (0, 1) is refused."""
+
+    def draw(ax, factor=1.0, point=3):
+        h = np.logspace(-4, 0, 9)
+        e = 0.05 * h**2
+        e[point] *= factor
+        ax.loglog(h, e, "o")
+
+    def digest(**kw):
+        fig, ax = plt.subplots()
+        try:
+            draw(ax, **kw)
+            return plotting.figure_digest(fig, resolution=1e-2)
+        finally:
+            plt.close(fig)
+
+    base = digest()
+    decades = 8.0  # the data's span, nearly the axes' (a margin either side)
+    assert digest(factor=10.0**1e-3) == base
+    assert digest(factor=10.0 ** (5e-2 * decades)) != base
+    fig, _ = plt.subplots()
+    try:
+        with pytest.raises(ValueError, match="resolution"):
+            plotting.figure_digest(fig, resolution=0.0)
+    finally:
+        plt.close(fig)
+
+
 def test_figure_digest_sees_sizes_labels_and_bars() -> None:
     """A scatter's marker sizes (relative to the largest: one marker 1 %
     larger), a bar's height and a legend label are data too: each change
