@@ -295,8 +295,10 @@ UNSHOWN_CODE = {"remove-cell", "remove-input"}
 def _solution_only_keys(nb: dict, elsewhere: str) -> set[str]:
     split = st.split_notebook(nb)
     used = set(GLUE_KEY.findall("\n".join(split.solution_prose)))
-    return used - set(GLUE_KEY.findall("\n".join(split.rest))) - set(
-        re.findall(r"\.ipynb::([\w-]+)", elsewhere)
+    return (
+        used
+        - set(GLUE_KEY.findall("\n".join(split.rest)))
+        - set(re.findall(r"\.ipynb::([\w-]+)", elsewhere))
     )
 
 
