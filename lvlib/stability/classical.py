@@ -415,16 +415,20 @@ class ClassicalTrim:
         if not cS.any():  # no lift off the clamp: the operator is zero
             return Condensed(0, **says)
         if dense_path(S.size):
-            K = []  # formed once, for the eigenvalues and the norm
+            K = []  # formed once, for the eigenvalues, the products and the norm
 
             def matrix():
-                K.append(self._trim_matrix(c, arm))
-                return K[-1]
+                if not K:
+                    K.append(self._trim_matrix(c, arm))
+                return K[0]
+
+            def matvec(y):  # (roots.ARNOLDI_FIRST: ARPACK on the formed matrix)
+                return matrix() @ y
 
             def norm():  # ||K||_inf
-                return float(np.abs(K[-1]).sum(axis=1).max())
+                return float(np.abs(matrix()).sum(axis=1).max())
 
-            return Condensed(S.size, matrix=matrix, norm=norm, **says)
+            return Condensed(S.size, matrix=matrix, matvec=matvec, norm=norm, **says)
         matvec = self._trim_matvec(c)
 
         def norm():  # ||K||_inf by the action on the ones (exact for K >= 0)

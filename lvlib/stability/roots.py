@@ -54,6 +54,7 @@ from ..accuracy import STABILITY_RTOL
 from ..errors import AccuracyWarning
 
 __all__ = [
+    "ARNOLDI_FIRST",
     "DENSE_MAX",
     "DIVERGENCE_BEYOND",
     "Condensed",
@@ -70,6 +71,17 @@ __all__ = [
 #: come from LAPACK; beyond, from ARPACK (at least 40 rows go to LAPACK:
 #: ARPACK needs room for its Krylov basis).
 DENSE_MAX = 300
+
+#: From this many rows up to DENSE_MAX, ARPACK's eigenvalues of largest
+#: magnitude are asked first, and LAPACK's every eigenvalue only when they
+#: hold no wanted root: the wanted root, chosen by the smallest |t| its rule
+#: admits, is the same, and so is the searched bound (both from the largest
+#: |mu|), at a fraction of the cost (the dense eigenvalues cost O(r^3) and
+#: the sparse pencil's formed matrix r solves; on the NASA deck's meshes,
+#: ARPACK first and LAPACK cross at about 60 rows for the sparse pencil and
+#: 90 for the classical closed form: benchmarks/README.md).  Where no
+#: wanted root is among them, LAPACK decides as it did below this size.
+ARNOLDI_FIRST = 100
 
 
 #: What an unsettled divergence search cannot exclude (:attr:`Condensed.beyond`).
@@ -227,6 +239,10 @@ def find_root(
     if op.shift != 0:
         return _find_shifted(op, select, limit, warn, stacklevel + 1)
     if dense_path(r):
+        if r >= ARNOLDI_FIRST and op.matvec is not None:
+            found = _arnoldi_first(op, select, limit, stacklevel + 1)
+            if found is not None:
+                return found
         mu = _dense_eigenvalues(op)
         scale = float(np.abs(mu).max(initial=0.0))
         bound = math.inf if scale == 0 else 1.0 / (ZERO_TOL * scale)
@@ -258,6 +274,24 @@ def find_root(
                 _warn_unsettled(op, kk, mag, 1 / mag.min(), stacklevel)
             return Root(None, 1.0 / mag.min())
         k *= 2
+
+
+def _arnoldi_first(op: Condensed, select, limit: float, stacklevel: int):
+    """The wanted root from ARPACK's ARNOLDI_K eigenvalues of largest
+    magnitude, when they hold it (then every root of smaller |t| is among
+    them, and the searched bound is the dense one: both come from the
+    largest |mu|); None when they do not or ARPACK does not converge (LAPACK
+    then decides)."""
+    try:
+        mu = _arnoldi(op, min(ARNOLDI_K, op.size - 2))
+    except scipy.sparse.linalg.ArpackNoConvergence:
+        return None
+    scale = float(np.abs(mu).max(initial=0.0))
+    pick = _pick(mu, select, scale)
+    if pick is None:
+        return None
+    bound = min(1.0 / (ZERO_TOL * scale), limit)
+    return _found(op, mu[pick], scale, bound, stacklevel)
 
 
 def _dense_eigenvalues(op: Condensed) -> np.ndarray:

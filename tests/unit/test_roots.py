@@ -93,6 +93,72 @@ def test_dense_and_arnoldi_agree(monkeypatch):
     assert lapack == pytest.approx(1.0, rel=1e-10)
 
 
+def test_arnoldi_first_gives_lapacks_root_and_bound(monkeypatch):
+    """From ARNOLDI_FIRST rows up to DENSE_MAX, ARPACK is asked first.  On
+    an operator of 200 rows with eigenvalues 1/k^2 of alternating sign (the
+    smallest positive root t = 1, mu = 1, the largest |mu| = 1.5 of a
+    complex pair) it answers alone (LAPACK is not called), and its root
+    and searched bound, 1/(ZERO_TOL * 1.58), are LAPACK's.  Where its
+    eigenvalues hold no wanted root (below(0.5): t = 1 is beyond), LAPACK
+    decides, with its own bound."""
+    k = np.arange(1, 199)
+    mu = list(np.where(k % 2 == 1, 1.0, -1.0) / k**2) + [1.5 + 0.5j, 1.5 - 0.5j]
+    K = similar(mu, seed=2)
+    n = K.shape[0]
+    assert roots.ARNOLDI_FIRST <= n and roots.dense_path(n)
+    lapack = roots._dense_eigenvalues  # the reference: every eigenvalue
+    monkeypatch.setattr(roots, "ARNOLDI_FIRST", 10**9)
+    ref = find_root(dense(K))
+    ref_none = find_root(dense(K), below(0.5), 0.5)
+    monkeypatch.undo()
+
+    calls = []
+
+    def counted(op):
+        calls.append(op.size)
+        return lapack(op)
+
+    monkeypatch.setattr(roots, "_dense_eigenvalues", counted)
+    got = find_root(dense(K))
+    assert calls == []  # ARPACK answered alone
+    assert got.value == pytest.approx(1.0, rel=1e-10)
+    assert got.value == pytest.approx(ref.value, rel=1e-12)
+    assert got.searched == pytest.approx(1 / (ZERO_TOL * abs(1.5 + 0.5j)), rel=1e-10)
+    assert got.searched == pytest.approx(ref.searched, rel=1e-12)
+    none = find_root(dense(K), below(0.5), 0.5)
+    assert calls == [n]  # no wanted root among ARPACK's: LAPACK decided
+    assert none == ref_none and none.value is None
+
+
+def test_arnoldi_first_on_the_nasa_deck_meshes(monkeypatch):
+    """The NASA deck lumped at 137 stations: the classical q_div and the
+    powered-flight roots (q_div, critical thrust and tail force: operators
+    of 100 to 300 rows) are LAPACK's to 1e-12, with the same searched
+    bounds."""
+    v = lvlib.load_vehicle(lvlib.data_path("lar12004_sample")).lumped(137)
+    sizes = []
+    real = roots._arnoldi_first
+
+    def spy(op, *a, **k):
+        sizes.append(op.size)
+        return real(op, *a, **k)
+
+    monkeypatch.setattr(roots, "_arnoldi_first", spy)
+    fast = lvlib.flight_stability(v), lvlib.divergence(v)
+    assert len(sizes) == 4 and min(sizes) >= roots.ARNOLDI_FIRST  # it was used
+    monkeypatch.setattr(roots, "ARNOLDI_FIRST", 10**9)
+    ref = lvlib.flight_stability(v), lvlib.divergence(v)
+    for f in (
+        "q_div_Pa",
+        "critical_thrust_N",
+        "critical_tail_axial_force_N",
+        "critical_thrust_searched_N",
+        "critical_tail_axial_force_searched_N",
+    ):
+        assert getattr(fast[0], f) == pytest.approx(getattr(ref[0], f), rel=1e-12), f
+    assert fast[1].q_div == pytest.approx(ref[1].q_div, rel=1e-12)
+
+
 def test_arnoldi_shortfall_is_an_accuracy_warning():
     """No positive root among eigenvalues that decay too slowly to settle
     the question within ARNOLDI_K_MAX: an AccuracyWarning, and the searched
