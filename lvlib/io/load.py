@@ -30,9 +30,9 @@ import numpy as np
 
 from ..errors import VehicleDataError
 from ..model.distributed import DistributedVehicle
-from ..model.messages import TYPED, quote
+from ..model.messages import TYPED, quote, rename_columns
 from ..model.vehicle import INTERPOLATIONS, SOURCE_KINDS, SPEED_RANGE, Vehicle
-from .tables import number, os_reason, read_csv, read_text, rename_columns
+from .tables import number, os_reason, read_csv, read_text
 from .units import FT, IN, LBF
 
 #: Extended [flight] keys (issue 9): key -> (Vehicle field, factor to SI);
@@ -274,7 +274,7 @@ def load_vehicle(path: str | Path) -> Vehicle | DistributedVehicle:
             **extended,
         )
     except VehicleDataError as e:
-        raise rename_columns(e, headers) from None
+        raise VehicleDataError(rename_columns(str(e), headers)) from None
     finally:
         TYPED.reset(token)
 
@@ -362,7 +362,7 @@ def load_distributed(
             headers=headers,
         )
     except VehicleDataError as e:
-        raise rename_columns(e, headers) from None
+        raise VehicleDataError(rename_columns(str(e), headers)) from None
     finally:
         TYPED.reset(token)
 

@@ -303,16 +303,6 @@ def read_csv(path: Path, required: bool = True) -> dict[str, np.ndarray] | None:
     return out
 
 
-def rename_columns(err: VehicleDataError, headers: dict[str, dict]) -> VehicleDataError:
-    """Replace the quantity names in a validation message by the file's headers."""
-    msg = str(err)
-    for fname, hdr in headers.items():
-        if fname in msg:
-            for q, h in hdr.items():
-                msg = msg.replace(f"column {q}:", f"column {h}:")
-    return VehicleDataError(msg)
-
-
 def number(table: dict, key: str, where: str) -> float | None:
     if key not in table:
         return None

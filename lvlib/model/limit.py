@@ -411,13 +411,8 @@ def continuous(
                         f"{given} applies to distributed vehicles only (the "
                         f"continuous limit); {vehicle.name} is a lumped vehicle"
                     )
-                try:
+                with vehicle._honest_errors():  # said of a vehicle changed in code
                     return solve(vehicle, *args, **kw)
-                except VehicleDataError as e:  # said of a vehicle changed in code
-                    honest = vehicle._honest(e)
-                    if honest is e:
-                        raise
-                    raise honest from None
             if not isinstance(vehicle, DistributedVehicle):
                 raise TypeError(
                     f"{solve.__name__} takes a Vehicle or a DistributedVehicle "

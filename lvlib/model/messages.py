@@ -106,3 +106,14 @@ SIGN_RULES: dict[str, SignRule] = {
     "pitch_inertia": _rule("the pitch inertia", ">= 0"),
     "rotary_inertia": _rule("the rotary inertia rho I", ">= 0"),
 }
+
+
+def rename_columns(message: str, headers: dict[str, dict]) -> str:
+    """``message`` with each "column q:" of a file it names (by file name) read
+    "column h:", h the header as typed in that file (``headers``: file name ->
+    quantity -> header, as :func:`lvlib.io.load_vehicle` keeps them)."""
+    for fname, hdr in headers.items():
+        if fname in message:
+            for q, h in hdr.items():
+                message = message.replace(f"column {q}:", f"column {h}:")
+    return message

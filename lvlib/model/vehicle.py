@@ -6,6 +6,7 @@ read by :mod:`lvlib.io`.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import re
 from dataclasses import KW_ONLY, dataclass, field, replace
@@ -15,7 +16,15 @@ from typing import Literal
 import numpy as np
 
 from ..errors import VehicleDataError
-from .messages import SIGN_RULES, TYPED, as_typed, fmt, quote, typed_position
+from .messages import (
+    SIGN_RULES,
+    TYPED,
+    as_typed,
+    fmt,
+    quote,
+    rename_columns,
+    typed_position,
+)
 
 __all__ = [
     "FLIGHT_FLEXIBILITY_MAX",
@@ -263,10 +272,18 @@ class Vehicle(VehicleBase):
         # the files whose fields no longer hold what was read (immutable)
         changed = {f for f in FILE_FIELDS if not self._as_loaded(f, FILE_FIELDS[f])}
         object.__setattr__(self, "_changed", frozenset(changed))
-        try:
+        with self._honest_errors():
             _validate(self)
             _validate_extended(self)
             _validate_timoshenko(self)
+
+    @contextlib.contextmanager
+    def _honest_errors(self):
+        """Within it, a VehicleDataError is raised again as :meth:`_honest`
+        says it of this vehicle (its validation, and every lumped solver:
+        :func:`lvlib.model.continuous`, :func:`lvlib.assess`)."""
+        try:
+            yield
         except VehicleDataError as e:
             honest = self._honest(e)
             if honest is e:
@@ -310,7 +327,10 @@ class Vehicle(VehicleBase):
         and the rows' positions are still the file's, the file, row and
         column as typed; else station k (x = ... m) and the field, or the
         field's element (``ei[k]``, ``joint_kappa[k]``), whose value was
-        never in the file.  ``error`` itself where nothing changes."""
+        never in the file.  A column a solver names by its quantity ("column
+        cna_s:") of a file whose values are still the vehicle's is named as
+        typed there ("column cna_s_m2:").  ``error`` itself where nothing
+        changes."""
         headers = (self.loaded or {}).get("headers", {})
 
         def place(m: re.Match) -> str:
@@ -336,6 +356,10 @@ class Vehicle(VehicleBase):
 
         changed = re.compile(f"vehicle {re.escape(self.name)}{_CHANGED}")
         message = changed.sub(place, str(error))
+        # a file's column named by the quantity (a solver's message) is named
+        # as typed where the file's values are still the vehicle's
+        unchanged = {f: h for f, h in headers.items() if self._as_loaded(f)}
+        message = rename_columns(message, unchanged)
         return error if message == str(error) else VehicleDataError(message)
 
     # -- derived quantities -------------------------------------------------

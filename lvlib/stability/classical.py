@@ -808,8 +808,9 @@ def assess(
     """
     q = check_q(vehicle.dynamic_pressure if q is None else q)
     if isinstance(vehicle, Vehicle) and rtol is None and n_stations is None:
-        aero = ClassicalTrim(vehicle)  # one set of influence coefficients for both
-        return _divergence(aero, cna_s0, q), _static_margin(aero, q or 0.0, cna_s0)
+        with vehicle._honest_errors():  # as divergence and static_margin say them
+            aero = ClassicalTrim(vehicle)  # one set of influence coefficients for both
+            return _divergence(aero, cna_s0, q), _static_margin(aero, q or 0.0, cna_s0)
     kw = dict(rtol=rtol, n_stations=n_stations)
     return (
         divergence(vehicle, cna_s0, q, **kw),

@@ -122,7 +122,56 @@ def test_a_joint_outside_a_shortened_vehicle_says_the_vehicle_changed():
     with pytest.raises(VehicleDataError) as e:
         replace(ram, x=ram.x[:10], mass=ram.mass[:10], cna_s=ram.cna_s[:10])
     msg = str(e.value)
-    assert msg.startswith(f"{ram.path / 'joints.csv'}, row 1, column x: joint at ")
+    assert msg.startswith(f"{ram.path / 'joints.csv'}, row 1, column x_m: joint at ")
     assert msg.endswith(
         f"; vehicle ram3, changed after loading from {ram.path / 'stations.csv'})"
     )
+
+
+def _no_lift_folder(tmp_path):
+    """ram3 with every C_N_alpha S zero: the files read, but the solvers
+    refuse it (no total lift, x_cp undefined)."""
+    import shutil
+
+    folder = tmp_path / "nolift"
+    shutil.copytree(lvlib.data_path("ram3"), folder)
+    path = folder / "stations.csv"
+    lines = path.read_text().splitlines()
+    data = [i for i, line in enumerate(lines) if not line.startswith("#")]
+    col = lines[data[0]].split(",").index("cna_s_m2")
+    for i in data[1:]:
+        cells = lines[i].split(",")
+        cells[col] = "0"
+        lines[i] = ",".join(cells)
+    path.write_text("\n".join(lines) + "\n")
+    return folder
+
+
+def test_a_solver_names_the_column_as_typed_in_the_file(tmp_path, capsys):
+    """A solver's message (not the loader's) names the column by its header
+    in the file, cna_s_m2, as the loader's messages do: through the API
+    (assess, flight_stability, divergence) and the command line (one line,
+    exit 2).  A vehicle built in code has no header: the quantity's name."""
+    from lvlib.cli import main
+
+    folder = _no_lift_folder(tmp_path)
+    v = lvlib.load_vehicle(folder)
+    want = f"{folder / 'stations.csv'}, column cna_s_m2: the total C_N_alpha S"
+    for solve in (lvlib.assess, lvlib.flight_stability, lvlib.divergence):
+        with pytest.raises(VehicleDataError) as e:
+            solve(v)
+        assert str(e.value).startswith(want), (solve.__name__, str(e.value))
+    assert main(["stability", str(folder)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"lvlib: error: {want}") and "\n" not in err
+    coded = Vehicle(
+        name="coded",
+        x=v.x,
+        mass=v.mass,
+        ei_x=v.ei_x,
+        ei=v.ei,
+        interpolation=v.interpolation,
+        cna_s=v.cna_s,
+    )
+    with pytest.raises(VehicleDataError, match=r"^stations.csv, column cna_s: "):
+        lvlib.assess(coded)
