@@ -244,6 +244,7 @@ from __future__ import annotations
 import contextlib
 import math
 import warnings
+import weakref
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -445,6 +446,14 @@ class _Layout:
     (shears, moments, slopes z' and deflections z: 4p - 2) and the two
     closure unknowns last.  Rows: the load rows of G and c, the beam rows,
     and the two equilibrium rows (sum G = 0, sum x G + sum c = 0) last.
+
+    The entries of every matrix of the pencils and the margin system fall in
+    named blocks (:data:`_BLOCKS`) whose places do not depend on q or on the
+    terms' values: :meth:`matrix` puts the blocks' values into the CSC
+    pattern of those blocks, made once per layout and set of blocks (the
+    sparse assembly from COO triplets cost more than the LU of the pencil
+    at the NASA deck's coarse meshes).  One layout per beam and couples
+    (:func:`_layout`).
     """
 
     def __init__(self, beam: SparseBeam, couples: bool) -> None:
@@ -457,11 +466,125 @@ class _Layout:
         self.deflection = self.beam + beam.deflection(np.arange(p))
         # the centreline slope (the angle of attack's): z', and the shear strain
         self.angle = beam.centreline(self.beam)
+        self._beam = beam
+        self._places: dict[str, tuple[np.ndarray, np.ndarray]] | None = None
+        self._patterns: dict[tuple[str, ...], tuple] = {}
 
     def alpha(self, v: np.ndarray) -> np.ndarray:
         """The centreline slope at every station of the solution ``v``."""
         r, c, w = self.angle
         return np.bincount(r, weights=w * v[c], minlength=self.p)
+
+    def places(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """(rows, columns) of every block (:data:`_BLOCKS`) of this layout."""
+        if self._places is None:
+            beam, p, n = self._beam, self.p, self.n
+            st, k = np.arange(p), np.arange(p - 1)
+            ar, ac, _ = self.angle
+            br, bc, _ = beam.relations(self.beam, 0, self.c)
+            # the string stiffness on the load rows and the deflections: its
+            # diagonal, then the entries above and below it (_string_values)
+            sr = np.concatenate([st, k, k + 1])
+            sc = self.deflection[np.concatenate([st, k + 1, k])]
+            er = np.array([n - 2, n - 2, n - 1])
+            ec = np.array([0, self.beam + beam.V(0), self.beam + beam.Mo(0)])
+            nl = self.beam
+            places = {
+                "identity": (st, st),
+                "lift": (ar, ac),
+                "string": (sr, sc),
+                "beam": (br, bc),
+                "equilibrium": (er, ec),
+                "closure": (
+                    np.tile(np.arange(nl), 2),
+                    np.repeat(np.array([n - 2, n - 1]), nl),
+                ),
+            }
+            if self.c is not None:
+                places["couple"] = (p + ar, ac)
+                places["couple identity"] = (p + st, p + st)
+                places["equilibrium"] = (
+                    np.append(er, n - 1),
+                    np.append(ec, p),
+                )
+            self._places = places
+        return self._places
+
+    def matrix(self, values: dict[str, np.ndarray]) -> scipy.sparse.csc_array:
+        """The CSC matrix whose blocks (the keys of ``values``, in the order of
+        :data:`_BLOCKS`) hold ``values``, every entry of them explicit (zeros
+        too: the lift's entries at q = 0 are in N0's pattern, which COLAMD
+        needs, :class:`_Equilibrated`); OverflowError when one is not
+        finite."""
+        names = tuple(b for b in _BLOCKS if b in values)
+        pattern = self._patterns.get(names)
+        if pattern is None:
+            pattern = self._patterns[names] = self._pattern(names)
+        indices, indptr, order = pattern
+        vals = np.concatenate([values[b] for b in names])
+        if not np.isfinite(vals).all():
+            raise OverflowError("the powered-flight system is not finite")
+        return scipy.sparse.csc_array(
+            (vals[order], indices, indptr), shape=(self.n, self.n)
+        )
+
+    def _pattern(self, names: tuple[str, ...]):
+        """The CSC indices and index pointer of the blocks ``names``, and
+        where each of their concatenated values goes (no block shares an
+        entry with another or with itself)."""
+        places = self.places()
+        rows = np.concatenate([places[b][0] for b in names])
+        cols = np.concatenate([places[b][1] for b in names])
+        n = self.n
+        key = cols.astype(np.int64) * n + rows
+        order = np.argsort(key, kind="stable")
+        key = key[order]
+        if key.size > 1 and not (np.diff(key) > 0).all():  # pragma: no cover
+            raise AssertionError("two entries of the trim pencil share a place")
+        indices = (key % n).astype(np.int32)
+        indptr = np.searchsorted(key // n, np.arange(n + 1)).astype(np.int32)
+        return indices, indptr, order
+
+
+#: The blocks of the trim pencil's and the margin system's entries
+#: (:meth:`_Layout.matrix`): the identity of the load rows G, the lift
+#: -q C z' (the centreline slope), the string stiffness -K z, the couple
+#: rows' -q s z' and identity, the beam recurrences, the equilibrium rows and
+#: the two closure columns on the load rows.
+_BLOCKS = (
+    "identity",
+    "lift",
+    "string",
+    "couple",
+    "couple identity",
+    "beam",
+    "equilibrium",
+    "closure",
+)
+
+#: One layout per beam and couples (:func:`_layout`); dropped with the beam.
+_LAYOUTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _layout(beam: SparseBeam, couples: bool) -> _Layout:
+    """The :class:`_Layout` of ``beam`` with or without couple rows, made
+    once (its patterns serve every matrix of that beam)."""
+    per_beam = _LAYOUTS.setdefault(beam, {})
+    lay = per_beam.get(couples)
+    if lay is None:
+        lay = per_beam[couples] = _Layout(beam, couples)
+    return lay
+
+
+def _string_values(beam: SparseBeam, p_load: np.ndarray) -> np.ndarray:
+    """-K of the axial station loads ``p_load`` in the order of the layout's
+    "string" block: the diagonal -(k_{n-1} + k_n), then +k_k above and below
+    it (:func:`lvlib.structure.beam.string_coefficients`)."""
+    k = beam.string_coefficients(p_load)
+    diag = np.empty(beam.p)
+    diag[0], diag[-1] = k[0], k[-1]
+    diag[1:-1] = k[1:] + k[:-1]
+    return np.concatenate([-diag, k, k])
 
 
 def _assemble(
@@ -473,18 +596,19 @@ def _assemble(
 ):
     """What the trim pencil and the margin system share (one assembly).
 
-    Returns the COO triplets of every row except the two closure columns,
+    Returns the values of every block except the two closure columns (a
+    dict by block, :meth:`_Layout.matrix`),
     the layout, the normal-acceleration column of the load rows as its
     constant and q parts (inertia m, the crossflow's lift and the axial loads'
     transverse component), the axial station loads and the relative drag
-    delta.  With ``q_part`` the triplets are those of the q-dependent entries
+    delta.  With ``q_part`` the blocks are those of the q-dependent entries
     only, per unit q (the lift's and the couple's, the drag's string
     stiffness): the parameter part of a pencil assembled as it is, not as the
     difference of two assemblies (which lost the drag's and the lift's digits
     to the thrust's: eps T / (q d) relative).
 
     With ``along`` (a :class:`_Terms` holding a direction dT, dd, dC, ds of
-    the parameters at the same q; ``s`` None for ds = 0), the triplets are
+    the parameters at the same q; ``s`` None for ds = 0), the blocks are
     those of the derivative of the shared rows along it, and the loads are
     :func:`_loads`' along it.  Every entry of these rows is linear in (T, d,
     C, s) jointly, or independent of them: the lift -q C z' and couple
@@ -496,50 +620,31 @@ def _assemble(
     K(dT mu + q delta(dd)).
     """
     p = beam.p
-    lay = _Layout(beam, t.s is not None)
+    lay = _layout(beam, t.s is not None)
     if along is not None:
         (acc0, acc1), pl, delta = _loads(beam, t, q, along=along)
-        K = beam.string(pl).tocoo()
+        K = _string_values(beam, pl)
         C, s, qq = along.C, along.s, q
     else:
         (acc0, acc1), pl, delta = _loads(beam, t, q)
-        K = beam.string(delta if q_part else pl).tocoo()
+        K = _string_values(beam, delta if q_part else pl)
         C, s, qq = t.C, t.s, 1.0 if q_part else q
     part = q_part or along is not None
-    st = np.arange(p)
-    ar, ac, aw = lay.angle
-    rows = [ar, K.row]
-    cols = [ac, lay.deflection[K.col]]
-    vals = [-qq * C[ar] * aw, -K.data]
+    ar, _, aw = lay.angle
+    blocks = {"lift": -qq * C[ar] * aw, "string": K}
     if not part:
-        rows, cols, vals = [st] + rows, [st] + cols, [np.ones(p)] + vals
+        blocks["identity"] = np.ones(p)
     if lay.c is not None:
         if s is not None:
-            rows.append(p + ar)
-            cols.append(ac)
-            vals.append(-qq * s[ar] * aw)
+            blocks["couple"] = -qq * s[ar] * aw
         if not part:
-            rows.append(p + st)
-            cols.append(p + st)
-            vals.append(np.ones(p))
+            blocks["couple identity"] = np.ones(p)
     if part:
-        trip = (np.concatenate(rows), np.concatenate(cols), np.concatenate(vals))
-        return trip, lay, (acc0, acc1), pl, delta
-    br, bc, bv = beam.relations(lay.beam, 0, lay.c)
-    rows.append(br)
-    cols.append(bc)
-    vals.append(bv)
+        return blocks, lay, (acc0, acc1), pl, delta
+    blocks["beam"] = beam.relations(lay.beam, 0, lay.c)[2]
     # equilibrium: sum G = G_0 + V_0, sum x G + sum c = M_0 + c_0
-    n = lay.n
-    rows.append(np.array([n - 2, n - 2, n - 1]))
-    cols.append(np.array([0, lay.beam + beam.V(0), lay.beam + beam.Mo(0)]))
-    vals.append(np.ones(3))
-    if lay.c is not None:
-        rows.append(np.array([n - 1]))
-        cols.append(np.array([p]))
-        vals.append(np.ones(1))
-    trip = (np.concatenate(rows), np.concatenate(cols), np.concatenate(vals))
-    return trip, lay, (acc0, acc1), pl, delta
+    blocks["equilibrium"] = np.ones(3 if lay.c is None else 4)
+    return blocks, lay, (acc0, acc1), pl, delta
 
 
 def _loads(beam: SparseBeam, t: _Terms, q: float, along: _Terms | None = None):
@@ -580,16 +685,9 @@ def _loads(beam: SparseBeam, t: _Terms, q: float, along: _Terms | None = None):
     return (acc0, acc1), pl, delta
 
 
-def _matrix(trip, lay: _Layout, closure: tuple[np.ndarray, np.ndarray]):
+def _matrix(blocks: dict, lay: _Layout, closure: tuple[np.ndarray, np.ndarray]):
     """The sparse matrix of the shared rows and the two closure columns."""
-    r, c, v = trip
-    n_load = lay.beam
-    rows = np.concatenate([r, np.arange(n_load), np.arange(n_load)])
-    cols = np.concatenate([c, np.full(n_load, lay.n - 2), np.full(n_load, lay.n - 1)])
-    vals = np.concatenate([v, closure[0], closure[1]])
-    if not np.isfinite(vals).all():
-        raise OverflowError("the powered-flight system is not finite")
-    return scipy.sparse.csc_array((vals, (rows, cols)), shape=(lay.n, lay.n))
+    return lay.matrix({**blocks, "closure": np.concatenate(closure)})
 
 
 def _pencil(beam: SparseBeam, t: _Terms, q: float) -> scipy.sparse.csc_array:
@@ -602,13 +700,13 @@ def _pencil(beam: SparseBeam, t: _Terms, q: float) -> scipy.sparse.csc_array:
     root); with a' = a_z - k theta_0 and psi = q theta_0 the psi column is
     the q-part of c_theta + k c_a, and the a' column is c_a.
     """
-    trip, lay, (acc0, acc1), _, delta = _assemble(beam, t, q)
+    blocks, lay, (acc0, acc1), _, delta = _assemble(beam, t, q)
     p = beam.p
     psi = _rigid_k(beam, t) * acc1
     psi[:p] -= t.C + delta
     if t.s is not None:
         psi[p:] -= t.s
-    return _matrix(trip, lay, (psi, acc0 + q * acc1))
+    return _matrix(blocks, lay, (psi, acc0 + q * acc1))
 
 
 def _pencil_parts(beam: SparseBeam, t: _Terms):
@@ -616,8 +714,8 @@ def _pencil_parts(beam: SparseBeam, t: _Terms):
     directly (the psi column is q-independent; the a' column's q part is
     acc1)."""
     N0 = _pencil(beam, t, 0.0)
-    trip, lay, (_, acc1), _, _ = _assemble(beam, t, 1.0, q_part=True)
-    return N0, _matrix(trip, lay, (np.zeros_like(acc1), acc1))
+    blocks, lay, (_, acc1), _, _ = _assemble(beam, t, 1.0, q_part=True)
+    return N0, _matrix(blocks, lay, (np.zeros_like(acc1), acc1))
 
 
 def _rigid_k(beam: SparseBeam, t: _Terms) -> float:
@@ -651,7 +749,7 @@ def _pencil_part(
     """
     if t.model == "lar12004" and along.T != 0:
         raise ValueError("the (psi, a') pencil is not affine in LAR-12004's T")
-    trip, lay, (da0, da1), _, _ = _assemble(beam, t, q, along=along)
+    blocks, lay, (da0, da1), _, _ = _assemble(beam, t, q, along=along)
     (_, acc1), _, _ = _loads(beam, t, q)
     p = beam.p
     k, dk = _rigid_k(beam, t), along.T / beam.M
@@ -661,7 +759,7 @@ def _pencil_part(
     psi[:p] -= along.C + (along.d - beam.m / beam.M * along.d.sum())
     if t.s is not None and along.s is not None:
         psi[p:] -= along.s
-    return _matrix(trip, lay, (psi, da0 + q * da1))
+    return _matrix(blocks, lay, (psi, da0 + q * da1))
 
 
 def _fixed_q(beam: SparseBeam, t: _Terms, q: float) -> scipy.sparse.csc_array:
@@ -674,13 +772,13 @@ def _fixed_q(beam: SparseBeam, t: _Terms, q: float) -> scipy.sparse.csc_array:
     reading: beta is 1 - lambda x_cg T / (M U^2)).  Its determinant is the
     (psi, a') form's times q, so the roots at q > 0 are the same.
     """
-    trip, lay, (acc0, acc1), pl, _ = _assemble(beam, t, q)
+    blocks, lay, (acc0, acc1), pl, _ = _assemble(beam, t, q)
     p = beam.p
     theta = np.zeros(lay.beam)
     theta[:p] = -(q * t.C + pl)
     if t.s is not None:
         theta[p:] = -q * t.s
-    return _matrix(trip, lay, (theta, acc0 + q * acc1))
+    return _matrix(blocks, lay, (theta, acc0 + q * acc1))
 
 
 def _fixed_q_part(
@@ -692,13 +790,13 @@ def _fixed_q_part(
     and a_z column acc0 + q acc1 linear in them (:func:`_loads`), so the
     part is -(q dC + dp), -q ds and d acc0 + q d acc1, with the shared rows'
     (:func:`_assemble` with ``along``)."""
-    trip, lay, (da0, da1), dpl, _ = _assemble(beam, t, q, along=along)
+    blocks, lay, (da0, da1), dpl, _ = _assemble(beam, t, q, along=along)
     p = beam.p
     theta = np.zeros(lay.beam)
     theta[:p] = -(q * along.C + dpl)
     if t.s is not None and along.s is not None:
         theta[p:] = -q * along.s
-    return _matrix(trip, lay, (theta, da0 + q * da1))
+    return _matrix(blocks, lay, (theta, da0 + q * da1))
 
 
 def _in_thrust(t: _Terms):
@@ -1896,9 +1994,9 @@ def _alpha(lay: _Layout, t: _Terms, beam: SparseBeam, v: np.ndarray) -> np.ndarr
 def _margin_q_part(beam: SparseBeam, t: _Terms):
     """The q part of the margin system, A(q) = A(0) + q A1, b(q) = b(0) + q
     b1, assembled directly (:func:`_assemble` with ``q_part``)."""
-    trip, lay, (_, acc1), _, delta = _assemble(beam, t, 1.0, q_part=True)
+    blocks, lay, (_, acc1), _, delta = _assemble(beam, t, 1.0, q_part=True)
     p = beam.p
-    A1 = _matrix(trip, lay, (acc1, np.zeros_like(acc1)))
+    A1 = _matrix(blocks, lay, (acc1, np.zeros_like(acc1)))
     b1 = np.zeros(lay.n)
     b1[:p] = t.C + delta
     if t.s is not None:
@@ -1908,11 +2006,11 @@ def _margin_q_part(beam: SparseBeam, t: _Terms):
 
 def _margin_system(beam: SparseBeam, t: _Terms, q: float):
     """A v = b for v = (G, [c], beam, a_z, thetaddot) at tail slope 1."""
-    trip, lay, (acc0, acc1), pl, _ = _assemble(beam, t, q)
+    blocks, lay, (acc0, acc1), pl, _ = _assemble(beam, t, q)
     p = beam.p
     pitch = np.zeros(lay.beam)
     pitch[:p] = beam.m * beam.dx
-    A = _matrix(trip, lay, (acc0 + q * acc1, pitch))
+    A = _matrix(blocks, lay, (acc0 + q * acc1, pitch))
     b = np.zeros(lay.n)
     b[:p] = q * t.C + pl  # K x + T e0 = p (rigid rotation), plus the lift
     if t.s is not None:

@@ -60,12 +60,35 @@ import scipy.sparse
 from ..model import Vehicle
 from .influence import influence_coefficients, integrals, vehicle_shear
 
-__all__ = ["SLIVER", "SparseBeam", "string_stiffness"]
+__all__ = ["SLIVER", "SparseBeam", "string_coefficients", "string_stiffness"]
 
 #: Segments shorter than this fraction of the length carry no P-delta: a sliver
 #: segment (two stations either side of a joint, h ~ 1e-8 L) carries
 #: P (z_{k+1} - z_k) ~ P h z', negligible, and P / h would cost digits.
 SLIVER = 1e-6
+
+
+def string_coefficients(x: np.ndarray, p_load: np.ndarray) -> np.ndarray:
+    """The segment coefficients k_k = P_k / h_k of the string matrix [N/m].
+
+    Parameters
+    ----------
+    x : ndarray, shape (p,)
+        Station positions [m], increasing.
+    p_load : ndarray, shape (p,)
+        Axial station loads p_n [N] (along -x).
+
+    Returns
+    -------
+    ndarray, shape (p - 1,)
+        P_k / h_k per segment, 0 on a sliver segment (:data:`SLIVER`): the
+        string matrix :func:`string_stiffness` is K_{k,k+1} = K_{k+1,k} =
+        -k_k, K_{nn} = k_{n-1} + k_n.
+    """
+    h = np.diff(x)
+    P = np.cumsum(p_load[::-1])[::-1][1:]  # P_k, k < p - 1
+    sliver = h <= SLIVER * (x[-1] - x[0])
+    return np.where(sliver, 0.0, P / np.where(sliver, 1.0, h))
 
 
 def string_stiffness(x: np.ndarray, p_load: np.ndarray) -> scipy.sparse.csr_array:
@@ -84,10 +107,7 @@ def string_stiffness(x: np.ndarray, p_load: np.ndarray) -> scipy.sparse.csr_arra
     scipy.sparse.csr_array, shape (p, p)
         The symmetric tridiagonal string matrix [N/m]; its rows sum to zero.
     """
-    h = np.diff(x)
-    P = np.cumsum(p_load[::-1])[::-1][1:]  # P_k, k < p - 1
-    sliver = h <= SLIVER * (x[-1] - x[0])
-    k = np.where(sliver, 0.0, P / np.where(sliver, 1.0, h))
+    k = string_coefficients(x, p_load)
     p = x.size
     i = np.arange(p - 1)
     rows = np.concatenate([i, i + 1, i, i + 1])
@@ -266,3 +286,7 @@ class SparseBeam:
     def string(self, p_load: np.ndarray) -> scipy.sparse.csr_array:
         """:func:`string_stiffness` at this vehicle's stations."""
         return string_stiffness(self.x, p_load)
+
+    def string_coefficients(self, p_load: np.ndarray) -> np.ndarray:
+        """:func:`string_coefficients` at this vehicle's stations [N/m]."""
+        return string_coefficients(self.x, p_load)
