@@ -269,6 +269,7 @@ from ..model.vehicle import check_flight_scales, crossflow_factor
 from ..structure.beam import SparseBeam
 from .classical import LENGTH_FRACTION, NO_TAIL_PANEL, ClassicalTrim
 from .roots import (
+    ARNOLDI_FIRST,
     DENSE_MAX,
     DIVERGENCE_BEYOND,
     Condensed,
@@ -976,6 +977,118 @@ def _divergence_pencil(beam: SparseBeam, N0, N1, q: float | None) -> _Equilibrat
     return _Equilibrated(N0, N1)
 
 
+def _flight_pencil(beam: SparseBeam, N0, N1, q: float | None) -> _Equilibrated:
+    """The equilibrated divergence pencil of :func:`flight_stability`: from
+    :data:`MARGIN_GMRES_MIN` stations :func:`_divergence_pencil`'s; below,
+    factored at the flight q > 0 too (its LU that of N(q), which makes the
+    flexible margin a rank-2 change of it, :func:`_flexible_margin`, instead
+    of an LU of its own) where the shifted search of q_div costs no more than
+    the unshifted one: when the condensed operator has fewer than
+    :data:`~lvlib.stability.roots.ARNOLDI_FIRST` rows (LAPACK's eigenvalues of
+    either operator) or more than :data:`~lvlib.stability.roots.DENSE_MAX`
+    (ARPACK's, whose shifted probe asks for 4 eigenvalues instead of 8).  In
+    between, the unshifted search asks ARPACK first and the shifted one would
+    take LAPACK's O(r^3): the pencil is factored at 0, as it is when N(q) is
+    singular.  q_div's ``searched`` bound, which a shifted search reports
+    differently (:func:`lvlib.stability.roots.find_root`), is not a result."""
+    if beam.p >= MARGIN_GMRES_MIN or q is None or not q > 0:
+        return _divergence_pencil(beam, N0, N1, q)
+    N1 = _canonical(N1)
+    r = np.unique(N1.indices[N1.data != 0]).size  # the condensed operator's rows
+    if ARNOLDI_FIRST <= r <= DENSE_MAX:
+        return _Equilibrated(N0, N1)
+    pencil = _Equilibrated(N0, N1, shift=q)
+    try:
+        _ = pencil.lu
+    except np.linalg.LinAlgError:
+        return _Equilibrated(N0, N1)
+    return pencil
+
+
+class _Reshifted:
+    """A pencil A + t B whose A + sigma B is the flight matrix N(q) that a
+    shifted divergence pencil (``flight``, :func:`_flight_pencil`) has
+    factored, but for its two closure columns (the fixed-q form's theta_0 and
+    a_z, :func:`_fixed_q`, where the (psi, a') form has psi and a'), solved
+    with that LU: for :func:`condensed` (the attributes it reads: ``A``,
+    ``B``, ``lu``, ``shift``), so that the critical thrust's and tail force's
+    pencils, shifted to the flight condition (T, k = 1), need no LU of
+    their own.
+
+    Equilibrated with ``flight``'s row and column scalings (the closure
+    columns scaled to largest entry 1), A + sigma B is S + P_R^T D [0 I],
+    S ``flight``'s factored matrix: D is the difference of the closure
+    columns on the load rows R, and a solve is a rank-2 change of S's
+    (Sherman-Morrison-Woodbury, :func:`_rank2_solver`: two solves once, one
+    per right-hand side).  The other entries of A + sigma B are S's up to
+    round-off (the same matrix, assembled along another parameter).
+    ``solver`` is None when the 2 x 2 capacitance matrix is not well
+    conditioned (A + sigma B nearly singular while S is not).
+    """
+
+    def __init__(self, A, B, shift: float, flight: _Equilibrated, nl: int) -> None:
+        n = A.shape[0]
+        r, c = flight.r, flight.c.copy()
+        A, B = _canonical(A), _canonical(B)
+        cl = A[:, n - 2 :].toarray()[:nl] + shift * B[:, n - 2 :].toarray()[:nl]
+        cl *= r[:nl, None]
+        for j in range(2):
+            big = np.abs(cl[:, j]).max()
+            c[n - 2 + j] = 1.0 / big if big > 0 else 1.0
+        D = cl * c[n - 2 :] - flight.S[:, n - 2 :].toarray()[:nl]
+        self.shift = float(shift)
+        self.A, self.B = _scaled(A, r, c), _scaled(B, r, c)
+        solve = None
+        if np.isfinite(D).all():
+            solve = _rank2_solver(flight.lu, D, n, nl)
+        self.solver = None if solve is None else _Solver(solve)
+        self.lu = self.solver
+
+
+class _Solver:
+    """``solve(b)`` of a ``solve(f, rtol) -> (x, residual)`` function (the
+    rank-2 solver of :func:`_rank2_solver`), as SuperLU's factor has it."""
+
+    def __init__(self, solve) -> None:
+        self._solve = solve
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        return self._solve(np.asarray(b, dtype=float), 0.0)[0]
+
+
+def _reshifted_roots(
+    A, B, shift: float, flight: _Equilibrated | None, nl: int, select, limit: float
+) -> Root | None:
+    """The root of the pencil A + t B (:func:`_roots`, ``warn`` off) from
+    its operator shift-inverted at ``shift`` with ``flight``'s LU
+    (:class:`_Reshifted`), where that gives the unshifted search's answer at
+    no more cost; None where it may not (the caller then searches unshifted).
+
+    That is where the operator has fewer than
+    :data:`~lvlib.stability.roots.ARNOLDI_FIRST` rows: both searches take
+    LAPACK's every eigenvalue, the same roots, and the same ``searched``
+    bound, ``limit``, unless a root lies within ZERO_TOL ``limit`` of the
+    shift (the unshifted bound is min(|t|_min / ZERO_TOL, limit), the
+    shifted one min(|t - shift|_min / ZERO_TOL - shift, limit); the shift
+    is the flight condition's, far from every root for a vehicle that flies):
+    a shifted search that reports less than ``limit`` is not taken.  Beyond
+    those rows ARPACK's shifted probe would bound the search by its radius
+    about the shift, a ``searched`` of another meaning than the unshifted
+    search's (``critical_thrust_searched_N``).
+    """
+    if flight is None or flight.shift == 0:
+        return None
+    Bc = _canonical(B)
+    r = np.unique(Bc.indices[Bc.data != 0]).size
+    if r >= ARNOLDI_FIRST or not dense_path(r):
+        return None
+    pencil = _Reshifted(A, B, shift, flight, nl)
+    if pencil.solver is None:
+        return None
+    root = _roots(A, B, select, limit, False, pencil=pencil)
+    return root if root.searched == limit else None
+
+
 def _lu(A, order: _Order | None = None):
     """The LU of the equilibrated A: banded (:class:`_BandedLU`) in the
     station order ``order``, or SuperLU (COLAMD) without one."""
@@ -1487,13 +1600,14 @@ def flight_stability(
     with _refusals(v):
         # divergence in q and the flexible margin: with every powered-flight
         # term off, the classical condensation of the same pencil
+        pencil = None
         if CLASSICAL_CLOSED_FORM and _classical(terms):
             trim = ClassicalTrim(mod.vehicle)
             q_div = trim.q_div(C)
             flex = None if q is None else trim.flexible_margin(C, q)
         else:
             N0, N1 = _pencil_parts(mod, terms)
-            pencil = _divergence_pencil(mod, N0, N1, q)  # its LU serves the margin
+            pencil = _flight_pencil(mod, N0, N1, q)  # its LU serves the margin
             q_div = _roots(
                 N0,
                 N1,
@@ -1528,8 +1642,11 @@ def flight_stability(
                 k1 = _lift_multiplier_div(mod, terms, q, c_in)
             if k1 is not None:
                 gsm = float(((1.0 - k1) * (c_in @ (mod.x_cg - mod.x)) - ssum) / C.sum())
-            t_crit = _critical_thrust(mod, terms, q)
-            f_crit = _critical_tail_force(mod, terms, q, f_tail)
+            # the critical loads' pencils shifted to the flight condition
+            # share the LU of N(q) where the divergence pencil has one
+            flight = pencil if pencil is not None and pencil.shift == q else None
+            t_crit = _critical_thrust(mod, terms, q, flight)
+            f_crit = _critical_tail_force(mod, terms, q, f_tail, flight)
             # (above by more than round-off: at q = q_div, T is the root)
             if t_crit.value is not None and T > t_crit.value * (1 + 1e-8):
                 warnings.warn(
@@ -1660,7 +1777,9 @@ def _nearest_nontrivial(r: np.ndarray) -> int | None:
     return None if ok.size == 0 else int(ok[np.argmin(np.abs(r[ok]))])
 
 
-def _critical_thrust(mod, t: _Terms, q: float) -> Root:
+def _critical_thrust(
+    mod, t: _Terms, q: float, flight: _Equilibrated | None = None
+) -> Root:
     r"""The smallest thrust > 0 that diverges at q, among the thrusts the
     lumped model resolves (below ``mod.axial_resolution``, the Euler load of
     its weakest segment; a root above it is a shape of one segment, which
@@ -1683,7 +1802,9 @@ def _critical_thrust(mod, t: _Terms, q: float) -> Root:
     A = form(mod, t0, q)
     B = part(mod, t0, q, _direction(t, T=1.0))
     limit = _thrust_reach(mod, t, q, form)
-    return _roots(A, B, below(limit), limit, False)
+    nl = mod.p if t.s is None else 2 * mod.p
+    root = _reshifted_roots(A, B, t.T, flight, nl, below(limit), limit)
+    return _roots(A, B, below(limit), limit, False) if root is None else root
 
 
 def _thrust_reach(mod, t: _Terms, q: float, form=None) -> float:
@@ -1700,17 +1821,26 @@ def _thrust_reach(mod, t: _Terms, q: float, form=None) -> float:
     return reach
 
 
-def _critical_tail_force(mod, t: _Terms, q: float, f_tail: float) -> Root:
+def _critical_tail_force(
+    mod, t: _Terms, q: float, f_tail: float, flight: _Equilibrated | None = None
+) -> Root:
     """Scale every axial load by k; k * (compression at x = 0+) at the
     smallest k > 0 that diverges, and |k f_tail| searched (below the
-    resolved compression, as for the thrust)."""
+    resolved compression, as for the thrust).  ``flight``: the divergence
+    pencil factored at the flight q (:func:`_flight_pencil`), whose LU
+    serves the pencil shifted to k = 1, the flight condition
+    (:func:`_reshifted_roots`)."""
     if t.T == 0 and not t.d.any():
-        t, f_tail = replace(t, T=1.0), 1.0
+        # no axial load at the flight condition: k = 1 is not it
+        t, f_tail, flight = replace(t, T=1.0), 1.0, None
     if f_tail == 0:
         return Root(None, 0.0)
     A, B, form = _axial_pencil(mod, t, q)
     limit = _thrust_reach(mod, t, q, form) / abs(f_tail)
-    k = _roots(A, B, below(limit), limit, False)
+    nl = mod.p if t.s is None else 2 * mod.p
+    k = _reshifted_roots(A, B, 1.0, flight, nl, below(limit), limit)
+    if k is None:
+        k = _roots(A, B, below(limit), limit, False)
     value = None if k.value is None else float(k.value * f_tail)
     return Root(value, float(k.searched * abs(f_tail)))
 
@@ -1757,13 +1887,15 @@ def _flexible_margin(
 
     From :data:`MARGIN_GMRES_MIN` stations, with the divergence pencil's LU
     (``pencil``, of N0 + q N1: at the flight q, :func:`_divergence_pencil`,
-    or at 0) and q at most :data:`MARGIN_GMRES_INDEX` q_div, by
+    or at 0), and below them when that LU is of N(q) itself
+    (:func:`_flight_pencil`: the margin system is then a rank-2 change of
+    it), with q at most :data:`MARGIN_GMRES_INDEX` q_div, by
     :func:`_margin_gmres`; else (and when that does not settle) by a direct
     solve of the margin system.
     """
     if (
         pencil is not None
-        and beam.p >= MARGIN_GMRES_MIN
+        and (beam.p >= MARGIN_GMRES_MIN or pencil.shift == q)
         and q > 0
         and (q_div is None or q <= MARGIN_GMRES_INDEX * q_div)
     ):

@@ -10,8 +10,10 @@ refinement).  So the two must give one margin: on RAM III refined to about
 2000 stations, with thrust, drag, base drag, the pitch-rate crossflow (every
 reading of the axial loads) and the body couple, to 1e-10 relative.  Where
 GMRES is not to be trusted (q near q_div, or not converged) the direct solve
-must be what answers, and it must be the only path below
-``flight.MARGIN_GMRES_MIN`` stations (where the golden CLI outputs live).
+must be what answers.  Below ``flight.MARGIN_GMRES_MIN`` stations (where the
+golden CLI outputs live) the divergence pencil is factored at the flight q
+where its root search costs no more so (``flight._flight_pencil``): there the
+margin is the rank-2 change of N(q)'s LU, and elsewhere the direct solve's.
 """
 
 from dataclasses import replace
@@ -112,11 +114,25 @@ def test_an_unconverged_gmres_falls_back_to_the_direct_solve(monkeypatch):
     assert new == direct
 
 
-def test_small_vehicles_keep_the_direct_solve(monkeypatch):
-    """Below MARGIN_GMRES_MIN stations (the golden outputs' sizes) the margin
-    is the direct solve's: GMRES is not tried."""
-    v = refined_ram3_with_drag(16, couple=True)
-    assert flight.BANDED_MIN < v.n_stations < flight.MARGIN_GMRES_MIN
+@pytest.mark.parametrize("factor, couple", [(1, False), (16, True)])
+def test_small_shifted_vehicles_take_the_rank2_margin(factor, couple, monkeypatch):
+    """Below MARGIN_GMRES_MIN stations, where the divergence pencil is
+    factored at the flight q (its condensed operator below ARNOLDI_FIRST or
+    above DENSE_MAX rows), the margin is the rank-2 change of N(q)'s LU, and
+    agrees with the direct solve (SuperLU's, and LAPACK's banded LU beyond
+    BANDED_MIN) to 1e-12."""
+    v = refined_ram3_with_drag(factor, couple)
+    assert v.n_stations < flight.MARGIN_GMRES_MIN
+    new, used, direct = _margins(v, 0.5, monkeypatch, body_moment=couple, **TERMS)
+    assert used == [True]
+    assert new == pytest.approx(direct, rel=1e-12)
+
+
+def test_small_unshifted_vehicles_keep_the_direct_solve(monkeypatch):
+    """Below MARGIN_GMRES_MIN stations, where the divergence pencil is
+    factored at 0 (its condensed operator between ARNOLDI_FIRST and DENSE_MAX
+    rows: 177 here), the margin is the direct solve's: GMRES is not tried."""
+    v = refined_ram3_with_drag(4, couple=True)
     new, used, direct = _margins(v, 0.5, monkeypatch, body_moment=True, **TERMS)
     assert used == []
     assert new == direct

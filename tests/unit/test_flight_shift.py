@@ -236,16 +236,73 @@ def test_the_rank2_margin_falls_back_to_the_direct_solve(monkeypatch):
     assert new.static_margin_flexible_m == direct.static_margin_flexible_m
 
 
-def test_small_vehicles_are_not_shifted(monkeypatch):
+def _flight_shifts(monkeypatch):
+    """Record the shift of every divergence pencil flight_stability makes
+    below MARGIN_GMRES_MIN stations (``flight._flight_pencil``)."""
+    shifts = []
+    make = flight._flight_pencil
+
+    def spy(*a):
+        pencil = make(*a)
+        shifts.append(pencil.shift)
+        return pencil
+
+    monkeypatch.setattr(flight, "_flight_pencil", spy)
+    return shifts
+
+
+def test_small_vehicles_are_shifted_where_the_search_costs_the_same(monkeypatch):
     """Below MARGIN_GMRES_MIN stations (the golden outputs' sizes) the pencil
-    keeps its LU at 0, and without a flight q as well."""
-    v = refined_ram3_with_drag(16, couple=True)
-    assert v.n_stations < flight.MARGIN_GMRES_MIN
-    shifts = _shift_used(monkeypatch)
-    lvlib.flight_stability(v, body_moment=True, **TERMS)
-    big = refined_ram3_with_drag(64, couple=False)
-    lvlib.flight_stability(big, q=0.0, **TERMS)
-    assert shifts == [0.0, 0.0]
+    is factored at the flight q when its condensed operator has fewer rows
+    than ARNOLDI_FIRST or more than DENSE_MAX (LAPACK's or ARPACK's
+    eigenvalues either way), at 0 in between (where the unshifted search asks
+    ARPACK first) and without a flight q."""
+    shifts = _flight_shifts(monkeypatch)
+    few = refined_ram3_with_drag(1, couple=False)  # 32 rows
+    between = refined_ram3_with_drag(4, couple=True)  # 177 rows
+    many = refined_ram3_with_drag(16, couple=True)  # 693 rows
+    assert many.n_stations < flight.MARGIN_GMRES_MIN
+    for v in (few, between, many):
+        lvlib.flight_stability(v, body_moment=v.cma_s is not None, **TERMS)
+    lvlib.flight_stability(few, q=0.0, **TERMS)
+    q = few.dynamic_pressure
+    assert shifts == [q, 0.0, q, 0.0]
+
+
+@pytest.mark.parametrize("model", flight.AXIAL_MODELS)
+@pytest.mark.parametrize("factor, couple", [(1, False), (2, True), (16, True)])
+def test_small_shifted_pencils_agree_with_the_unshifted(
+    model, factor, couple, monkeypatch
+):
+    """Below MARGIN_GMRES_MIN stations, factored at the flight q (q_div from
+    the shifted search, the margin a rank-2 change of N(q)'s LU, and on the
+    smallest meshes the critical thrust's and tail force's pencils shifted to
+    the flight condition with that LU, flight._Reshifted) against every
+    pencil factored by itself: the same roots and margins to 1e-12 and the
+    same searched bounds."""
+    v = refined_ram3_with_drag(factor, couple)
+    terms = dict(body_moment=couple, model=model, **TERMS)
+    with monkeypatch.context() as m:
+        m.setattr(
+            flight, "_flight_pencil", lambda b, N0, N1, q: flight._Equilibrated(N0, N1)
+        )
+        old = lvlib.flight_stability(v, **terms)
+    with monkeypatch.context() as m:
+        shifts = _flight_shifts(m)
+        new = lvlib.flight_stability(v, **terms)
+    assert shifts == [v.dynamic_pressure]
+    for f in (
+        "q_div_Pa",
+        "static_margin_flexible_m",
+        "critical_thrust_N",
+        "critical_tail_axial_force_N",
+    ):
+        assert getattr(new, f) == pytest.approx(getattr(old, f), rel=1e-12), f
+    assert new.critical_thrust_searched_N == old.critical_thrust_searched_N
+    assert (
+        new.critical_tail_axial_force_searched_N
+        == old.critical_tail_axial_force_searched_N
+    )
 
 
 def test_a_singular_shifted_pencil_is_not_shifted():

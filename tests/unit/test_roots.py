@@ -175,7 +175,8 @@ def test_arnoldi_shortfall_is_an_accuracy_warning():
 def spectra(monkeypatch, v, **kw):
     """The condensed divergence operators of flight_stability's two paths,
     recorded where they reach find_root: the classical closed form, and the
-    sparse pencil (CLASSICAL_CLOSED_FORM off)."""
+    sparse pencil (CLASSICAL_CLOSED_FORM off; shift-inverted at the flight
+    q, flight._flight_pencil, its eigenvalues 1/(t - q) mapped back to 1/t)."""
     seen = []
 
     def record(module):
@@ -183,7 +184,8 @@ def spectra(monkeypatch, v, **kw):
 
         def spy(op, *a, **k):
             if op.size:
-                seen.append(np.linalg.eigvals(op.matrix()))
+                mu = np.linalg.eigvals(op.matrix())
+                seen.append(mu / (1.0 + op.shift * mu))
             return real(op, *a, **k)
 
         monkeypatch.setattr(module, "find_root", spy)
