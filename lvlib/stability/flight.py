@@ -1030,12 +1030,12 @@ class _Reshifted:
         n = A.shape[0]
         r, c = flight.r, flight.c.copy()
         A, B = _canonical(A), _canonical(B)
-        cl = A[:, n - 2 :].toarray()[:nl] + shift * B[:, n - 2 :].toarray()[:nl]
+        cl = _closure(A, nl) + shift * _closure(B, nl)
         cl *= r[:nl, None]
         for j in range(2):
             big = np.abs(cl[:, j]).max()
             c[n - 2 + j] = 1.0 / big if big > 0 else 1.0
-        D = cl * c[n - 2 :] - flight.S[:, n - 2 :].toarray()[:nl]
+        D = cl * c[n - 2 :] - _closure(flight.S, nl)
         self.shift = float(shift)
         self.A, self.B = _scaled(A, r, c), _scaled(B, r, c)
         solve = None
@@ -1043,6 +1043,19 @@ class _Reshifted:
             solve = _rank2_solver(flight.lu, D, n, nl)
         self.solver = None if solve is None else _Solver(solve)
         self.lu = self.solver
+
+
+def _closure(A, nl: int) -> np.ndarray:
+    """The two closure columns (the last two) of the canonical CSC ``A`` on
+    the first ``nl`` rows, dense (the load rows, which alone have them)."""
+    n = A.shape[1]
+    out = np.zeros((nl, 2))
+    for j in range(2):
+        at = slice(int(A.indptr[n - 2 + j]), int(A.indptr[n - 1 + j]))
+        rows = A.indices[at]
+        keep = rows < nl
+        out[rows[keep], j] = A.data[at][keep]
+    return out
 
 
 class _Solver:
@@ -1283,7 +1296,9 @@ def condensed(
     says = dict(what=what) if beyond is None else dict(what=what, beyond=beyond)
     if r == 0:
         return Condensed(0, **says)
-    Br = B[rows]
+    # B_R: B's rows that are not empty, so B's entries in B's order
+    ptr = np.append(B.indptr[rows], B.indptr[rows[-1] + 1])
+    Br = scipy.sparse.csr_array((B.data, B.indices, ptr), shape=(r, B.shape[1]))
     n = A.shape[0]
     lu = pencil.lu
 
