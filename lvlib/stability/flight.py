@@ -308,13 +308,14 @@ BANDED_MIN = DENSE_MAX
 #: singularity and the direct solve is kept), in at most MARGIN_GMRES_MAXITER
 #: solves and a few refinement steps; else directly.
 MARGIN_GMRES_INDEX = 0.9
-#: ... and from this many stations: below, it is not faster than the direct
-#: solve (RAM III with thrust: 5.8 against 5.6 ms at p = 497, 10.9 against
-#: 13.4 ms at 1985, 48 against 86 ms at 19,841), and the continuous limits of
-#: the golden CLI outputs (meshes up to 545 stations) keep their arithmetic.
-#: From this many stations, too, the divergence pencil is factored at the
-#: flight q (:func:`_divergence_pencil`), and the margin is then a rank-2
-#: change of that LU rather than a GMRES solve.
+#: ... and from this many stations: below, GMRES is not faster than the
+#: direct solve (RAM III with thrust: 5.8 against 5.6 ms at p = 497, 10.9
+#: against 13.4 ms at 1985, 48 against 86 ms at 19,841).  From this many
+#: stations, too, the divergence pencil is factored at the flight q
+#: (:func:`_divergence_pencil`), and the margin is then a rank-2 change of
+#: that LU rather than a GMRES solve; below, :func:`_flight_pencil` factors it
+#: at q where the q_div search costs no more so, and the margin is that
+#: rank-2 change there too (never GMRES below this many stations).
 MARGIN_GMRES_MIN = 1000
 MARGIN_GMRES_MAXITER = 20
 #: Its refinement: the relative tolerance of each step's correction (which
