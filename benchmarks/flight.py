@@ -20,7 +20,12 @@ before), with the margin's own direct solve (LAPACK's banded LU beyond
 (``flight.BANDED_MIN = inf``, the switch kept for this comparison); the four
 margins are printed.
 
-    .venv/bin/python benchmarks/flight.py [--rounds 3] [--large]
+With ``--baseline DIR``: also ``flight_stability`` of the lvlib package in
+DIR (a checkout of another commit, e.g. ``git worktree add /tmp/base main``),
+imported as ``lvlib_baseline`` from a copy, in the same rounds: before and
+after side by side in one run.
+
+    .venv/bin/python benchmarks/flight.py [--rounds 3] [--large] [--baseline DIR]
 
 Not a test; nothing here is run by pytest.
 """
@@ -39,11 +44,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--large", action="store_true")
+    ap.add_argument("--baseline", metavar="DIR", default=None)
     args = ap.parse_args()
     if args.large:
         large(args.rounds)
         return
-    dv = lvlib.load_vehicle(lvlib.data_path("lar12004_sample"))
+    path = lvlib.data_path("lar12004_sample")
+    dv = lvlib.load_vehicle(path)
     q = dv.dynamic_pressure
     rtol = 1e-6  # flight_stability's default; the classical solvers to the same
 
@@ -54,11 +61,16 @@ def main() -> None:
     def flight():
         lvlib.flight_stability(dv)
 
-    times = {"classical": [], "flight": []}
+    cases = [("classical", classical), ("flight", flight)]
+    if args.baseline is not None:
+        base = _baseline(args.baseline)
+        dvb = base.load_vehicle(path)
+        cases.append(("baseline", lambda: base.flight_stability(dvb)))
+    times = {name: [] for name, _ in cases}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", lvlib.AccuracyWarning)
         for _ in range(args.rounds):
-            for name, f in (("classical", classical), ("flight", flight)):
+            for name, f in cases:
                 t = time.perf_counter()
                 f()
                 times[name].append(time.perf_counter() - t)
@@ -68,9 +80,36 @@ def main() -> None:
     for k in times:
         print(f"{k:>10}: median {med[k]:.3f} s, min {low[k]:.3f} s")
     print(
-        f"flight / classical: {med['flight'] / med['classical']:.1f} (medians), "
-        f"{low['flight'] / low['classical']:.1f} (minima); target <= 3"
+        f"flight / classical: {med['flight'] / med['classical']:.2f} (medians), "
+        f"{low['flight'] / low['classical']:.2f} (minima); target <= 3"
     )
+    if args.baseline is not None:
+        print(
+            f"baseline flight / classical: "
+            f"{med['baseline'] / med['classical']:.2f} (medians), "
+            f"{low['baseline'] / low['classical']:.2f} (minima); flight / "
+            f"baseline {med['flight'] / med['baseline']:.2f} (medians), "
+            f"{low['flight'] / low['baseline']:.2f} (minima)"
+        )
+
+
+def _baseline(checkout: str):
+    """The lvlib package of another checkout, copied into a temporary folder
+    as ``lvlib_baseline`` (its imports within the package are relative) and
+    imported beside this one."""
+    import importlib
+    import shutil
+    import sys
+    import tempfile
+    from pathlib import Path
+
+    src = Path(checkout) / "lvlib"
+    if not (src / "__init__.py").is_file():
+        raise SystemExit(f"--baseline: no lvlib package in {checkout}")
+    tmp = Path(tempfile.mkdtemp(prefix="lvlib_baseline_"))
+    shutil.copytree(src, tmp / "lvlib_baseline")
+    sys.path.insert(0, str(tmp))
+    return importlib.import_module("lvlib_baseline")
 
 
 def large(rounds: int) -> None:

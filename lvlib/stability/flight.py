@@ -258,6 +258,7 @@ from .._numerics import (
     GMRES_RTOL,
     RCOND_MIN,
     TRIVIAL_MULTIPLIER_TOL,
+    ZERO_TOL,
     check_lift,
     check_q,
 )
@@ -1075,32 +1076,60 @@ def _reshifted_roots(
 ) -> Root | None:
     """The root of the pencil A + t B (:func:`_roots`, ``warn`` off) from
     its operator shift-inverted at ``shift`` with ``flight``'s LU
-    (:class:`_Reshifted`), where that gives the unshifted search's answer at
-    no more cost; None where it may not (the caller then searches unshifted).
+    (:class:`_Reshifted`), where that gives the unshifted search's answer;
+    None where it may not (the caller then searches unshifted, with an LU
+    of A).  ``select`` must choose by the smallest |t| its rule admits
+    (:func:`~lvlib.stability.roots.below`).
 
-    That is where the operator has fewer than
-    :data:`~lvlib.stability.roots.ARNOLDI_FIRST` rows: both searches take
-    LAPACK's every eigenvalue, the same roots, and the same ``searched``
-    bound, ``limit``, unless a root lies within ZERO_TOL ``limit`` of the
-    shift (the unshifted bound is min(|t|_min / ZERO_TOL, limit), the
-    shifted one min(|t - shift|_min / ZERO_TOL - shift, limit); the shift
-    is the flight condition's, far from every root for a vehicle that flies):
-    a shifted search that reports less than ``limit`` is not taken.  Beyond
-    those rows ARPACK's shifted probe would bound the search by its radius
-    about the shift, a ``searched`` of another meaning than the unshifted
-    search's (``critical_thrust_searched_N``).
+    The unshifted search reports the root chosen among the eigenvalues of
+    largest |mu| = 1/|t| and the bound min(|t|_min / ZERO_TOL, limit), with
+    |t|_min the smallest |t| of every root (the largest |mu|): the limit,
+    unless a root lies within ZERO_TOL ``limit`` of 0 (the pencil at t = 0
+    singular to 1e-10).
+
+    * Below :data:`~lvlib.stability.roots.ARNOLDI_FIRST` rows both
+      searches take LAPACK's every eigenvalue: the same roots, and the
+      shifted bound is min(|t - shift|_min / ZERO_TOL - shift, limit), the
+      limit too unless a root lies within ZERO_TOL ``limit`` of the shift; a
+      shifted search that reports less than ``limit`` is not taken.
+    * Beyond :data:`~lvlib.stability.roots.DENSE_MAX` rows ARPACK's
+      shifted search chooses among the roots within its radius R about the
+      shift, every root with |t| <= R - shift, and reports that as its
+      bound.  Where it finds the root, every root of smaller |t| is among
+      those, the real one nearest 0 too: the root is the unshifted
+      search's, and so is the bound, the limit, when no real root it was
+      given lies within ZERO_TOL ``limit`` of 0 (the one case it cannot
+      exclude: a complex root there).  Where it finds none its bound means
+      something else (how far about the shift it looked), and the unshifted
+      search answers.
+    * In between, the unshifted search asks ARPACK first and the shifted
+      one would take LAPACK's O(r^3): not taken.
     """
     if flight is None or flight.shift == 0:
         return None
     Bc = _canonical(B)
     r = np.unique(Bc.indices[Bc.data != 0]).size
-    if r >= ARNOLDI_FIRST or not dense_path(r):
+    dense = dense_path(r)
+    if dense and r >= ARNOLDI_FIRST:
         return None
     pencil = _Reshifted(A, B, shift, flight, nl)
     if pencil.solver is None:
         return None
-    root = _roots(A, B, select, limit, False, pencil=pencil)
-    return root if root.searched == limit else None
+    given = []  # the real roots the search chose from
+
+    def chosen(t):
+        given.append(np.abs(t))
+        return select(t)
+
+    root = _roots(A, B, chosen, limit, False, pencil=pencil)
+    if dense:
+        return root if root.searched == limit else None
+    if root.value is None:
+        return None
+    nearest = min((float(t.min()) for t in given if t.size), default=math.inf)
+    if not nearest >= ZERO_TOL * limit:
+        return None
+    return Root(root.value, limit)
 
 
 def _lu(A, order: _Order | None = None):

@@ -33,7 +33,8 @@ from strategies import lifting_vehicle, refined_ram3_with_drag
 
 import lvlib
 from lvlib.stability import flight
-from lvlib.stability.roots import Condensed, find_root, smallest_positive
+from lvlib.stability.roots import Condensed, below, find_root, smallest_positive
+from lvlib.structure.beam import SparseBeam
 
 SPEED = 600.0  # m/s
 TERMS = dict(thrust=2e5, drag=True, crossflow=True, speed=SPEED)
@@ -275,11 +276,12 @@ def test_small_shifted_pencils_agree_with_the_unshifted(
     model, factor, couple, monkeypatch
 ):
     """Below MARGIN_GMRES_MIN stations, factored at the flight q (q_div from
-    the shifted search, the margin a rank-2 change of N(q)'s LU, and on the
-    smallest meshes the critical thrust's and tail force's pencils shifted to
-    the flight condition with that LU, flight._Reshifted) against every
-    pencil factored by itself: the same roots and margins to 1e-12 and the
-    same searched bounds."""
+    the shifted search, the margin a rank-2 change of N(q)'s LU, and the
+    critical thrust's and tail force's pencils shifted to the flight
+    condition with that LU, flight._Reshifted: LAPACK's eigenvalues at 32
+    and 63 stations, ARPACK's at 497) against every pencil factored by
+    itself: the same roots and margins to 1e-12 and the same searched
+    bounds."""
     v = refined_ram3_with_drag(factor, couple)
     terms = dict(body_moment=couple, model=model, **TERMS)
     with monkeypatch.context() as m:
@@ -287,10 +289,20 @@ def test_small_shifted_pencils_agree_with_the_unshifted(
             flight, "_flight_pencil", lambda b, N0, N1, q: flight._Equilibrated(N0, N1)
         )
         old = lvlib.flight_stability(v, **terms)
+    answered = []
+    reshifted = flight._reshifted_roots
+
+    def spy(*a):
+        root = reshifted(*a)
+        answered.append(root is not None)
+        return root
+
     with monkeypatch.context() as m:
         shifts = _flight_shifts(m)
+        m.setattr(flight, "_reshifted_roots", spy)
         new = lvlib.flight_stability(v, **terms)
     assert shifts == [v.dynamic_pressure]
+    assert answered == [True, True]  # the critical thrust and tail force
     for f in (
         "q_div_Pa",
         "static_margin_flexible_m",
@@ -348,3 +360,37 @@ def test_an_unconverged_shifted_search_starts_over_unshifted(monkeypatch):
     assert shifted.static_margin_flexible_m == pytest.approx(
         plain.static_margin_flexible_m, rel=1e-9
     )
+
+
+@pytest.mark.parametrize("factor", [1, 16])
+def test_a_reshifted_search_that_finds_no_root_is_not_taken(factor):
+    """Searched below the critical thrust, the critical thrust's pencil shifted
+    to the flight thrust with N(q)'s LU finds no root; its bound (how far
+    about the shift it looked, on ARPACK's path) is not the unshifted
+    search's, so flight._reshifted_roots declines (None) on ARPACK's path, and
+    on LAPACK's gives the unshifted search's answer; with the limit above
+    the root, the root, to 1e-12."""
+    v = refined_ram3_with_drag(factor, couple=True)
+    mod = SparseBeam(v)
+    T, d, _, _ = flight.resolve_terms(v, thrust=TERMS["thrust"])
+    lam = lvlib.model.vehicle.crossflow_factor(v, SPEED, True)
+    t = flight._Terms(C=v.cna_s, s=v.cma_s, d=d, T=T, lam=lam)
+    q = v.dynamic_pressure
+    N0, N1 = flight._pencil_parts(mod, t)
+    pencil = flight._flight_pencil(mod, N0, N1, q)
+    assert pencil.shift == q
+    A = flight._pencil(mod, replace(t, T=0.0), q)
+    B = flight._pencil_part(mod, replace(t, T=0.0), q, flight._direction(t, T=1.0))
+    root = flight._roots(A, B, below(np.inf), np.inf, False)
+    nl = 2 * mod.p
+    for limit in (0.5 * root.value, 2.0 * root.value):
+        old = flight._roots(A, B, below(limit), limit, False)
+        new = flight._reshifted_roots(A, B, T, pencil, nl, below(limit), limit)
+        if new is None:
+            assert factor == 16 and old.value is None
+            continue
+        assert new.searched == old.searched
+        if old.value is None:
+            assert new.value is None
+        else:
+            assert new.value == pytest.approx(old.value, rel=1e-12)
