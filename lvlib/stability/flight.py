@@ -469,7 +469,9 @@ class _Layout:
         self.deflection = self.beam + beam.deflection(np.arange(p))
         # the centreline slope (the angle of attack's): z', and the shear strain
         self.angle = beam.centreline(self.beam)
-        self._beam = beam
+        # weakly: the layout is cached for the beam (_LAYOUTS), which a strong
+        # reference from its value would keep alive for ever
+        self._beam = weakref.ref(beam)
         self._places: dict[str, tuple[np.ndarray, np.ndarray]] | None = None
         self._patterns: dict[tuple[str, ...], tuple] = {}
 
@@ -481,7 +483,7 @@ class _Layout:
     def places(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """(rows, columns) of every block (:data:`_BLOCKS`) of this layout."""
         if self._places is None:
-            beam, p, n = self._beam, self.p, self.n
+            beam, p, n = self._beam(), self.p, self.n
             st, k = np.arange(p), np.arange(p - 1)
             ar, ac, _ = self.angle
             br, bc, _ = beam.relations(self.beam, 0, self.c)
@@ -510,6 +512,8 @@ class _Layout:
                     np.append(er, n - 1),
                     np.append(ec, p),
                 )
+            if self.p > PATTERN_MAX:  # made for each matrix (PATTERN_MAX)
+                return places
             self._places = places
         return self._places
 
@@ -520,13 +524,18 @@ class _Layout:
         needs, :class:`_Equilibrated`); OverflowError when one is not
         finite."""
         names = tuple(b for b in _BLOCKS if b in values)
+        vals = np.concatenate([values[b] for b in names])
+        if not np.isfinite(vals).all():
+            raise OverflowError("the powered-flight system is not finite")
+        if self.p > PATTERN_MAX:  # from COO triplets (the same matrix)
+            places = self.places()
+            rows = np.concatenate([places[b][0] for b in names])
+            cols = np.concatenate([places[b][1] for b in names])
+            return scipy.sparse.csc_array((vals, (rows, cols)), shape=(self.n, self.n))
         pattern = self._patterns.get(names)
         if pattern is None:
             pattern = self._patterns[names] = self._pattern(names)
         indices, indptr, order = pattern
-        vals = np.concatenate([values[b] for b in names])
-        if not np.isfinite(vals).all():
-            raise OverflowError("the powered-flight system is not finite")
         return scipy.sparse.csc_array(
             (vals[order], indices, indptr), shape=(self.n, self.n)
         )
@@ -564,6 +573,14 @@ _BLOCKS = (
     "equilibrium",
     "closure",
 )
+
+#: Up to this many stations :meth:`_Layout.matrix` keeps the CSC pattern of
+#: each set of blocks; beyond, it converts COO triplets each time, as scipy
+#: does (the same matrix): there the conversion is a small part of the LU's
+#: cost, while the patterns' index arrays would be held with the beam (about
+#: 60 MB at 96,876 stations, where the argsort that makes them costs as much
+#: as the conversion); so are the blocks' places.
+PATTERN_MAX = MARGIN_GMRES_MIN
 
 #: One layout per beam and couples (:func:`_layout`); dropped with the beam.
 _LAYOUTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -1688,8 +1705,13 @@ def flight_stability(
             if k1 is not None:
                 gsm = float(((1.0 - k1) * (c_in @ (mod.x_cg - mod.x)) - ssum) / C.sum())
             # the critical loads' pencils shifted to the flight condition
-            # share the LU of N(q) where the divergence pencil has one
-            flight = pencil if pencil is not None and pencil.shift == q else None
+            # share the LU of N(q) where _flight_pencil made one below
+            # MARGIN_GMRES_MIN stations (beyond, the unshifted searches stay:
+            # at 96,876 stations RAM III's critical thrust from N(q)'s LU is
+            # 4e-9 from theirs)
+            flight = None
+            if pencil is not None and pencil.shift == q and p < MARGIN_GMRES_MIN:
+                flight = pencil
             t_crit = _critical_thrust(mod, terms, q, flight)
             f_crit = _critical_tail_force(mod, terms, q, f_tail, flight)
             # (above by more than round-off: at q = q_div, T is the root)
