@@ -1,5 +1,7 @@
 """The divergence pencil factored at the flight q (a shift) from
-``flight.MARGIN_GMRES_MIN`` stations, and the shift-inverted root search.
+``flight.MARGIN_GMRES_MIN`` stations, and below them where the shifted search
+costs no more (``flight._flight_pencil``, with the critical loads' pencils
+on the same LU), and the shift-inverted root search.
 
 With the LU of N(sigma) = N0 + sigma N1, the roots t of det(N0 + t N1) = 0
 are t = sigma + 1/mu over the eigenvalues mu of -N(sigma)^-1 N1 (condensed to
