@@ -244,6 +244,7 @@ from __future__ import annotations
 import contextlib
 import math
 import warnings
+import weakref
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -257,6 +258,7 @@ from .._numerics import (
     GMRES_RTOL,
     RCOND_MIN,
     TRIVIAL_MULTIPLIER_TOL,
+    ZERO_TOL,
     check_lift,
     check_q,
 )
@@ -268,6 +270,7 @@ from ..model.vehicle import check_flight_scales, crossflow_factor
 from ..structure.beam import SparseBeam
 from .classical import LENGTH_FRACTION, NO_TAIL_PANEL, ClassicalTrim
 from .roots import (
+    ARNOLDI_FIRST,
     DENSE_MAX,
     DIVERGENCE_BEYOND,
     Condensed,
@@ -306,13 +309,14 @@ BANDED_MIN = DENSE_MAX
 #: singularity and the direct solve is kept), in at most MARGIN_GMRES_MAXITER
 #: solves and a few refinement steps; else directly.
 MARGIN_GMRES_INDEX = 0.9
-#: ... and from this many stations: below, it is not faster than the direct
-#: solve (RAM III with thrust: 5.8 against 5.6 ms at p = 497, 10.9 against
-#: 13.4 ms at 1985, 48 against 86 ms at 19,841), and the continuous limits of
-#: the golden CLI outputs (meshes up to 545 stations) keep their arithmetic.
-#: From this many stations, too, the divergence pencil is factored at the
-#: flight q (:func:`_divergence_pencil`), and the margin is then a rank-2
-#: change of that LU rather than a GMRES solve.
+#: ... and from this many stations: below, GMRES is not faster than the
+#: direct solve (RAM III with thrust: 5.8 against 5.6 ms at p = 497, 10.9
+#: against 13.4 ms at 1985, 48 against 86 ms at 19,841).  From this many
+#: stations, too, the divergence pencil is factored at the flight q
+#: (:func:`_divergence_pencil`), and the margin is then a rank-2 change of
+#: that LU rather than a GMRES solve; below, :func:`_flight_pencil` factors it
+#: at q where the q_div search costs no more so, and the margin is that
+#: rank-2 change there too (never GMRES below this many stations).
 MARGIN_GMRES_MIN = 1000
 MARGIN_GMRES_MAXITER = 20
 #: Its refinement: the relative tolerance of each step's correction (which
@@ -445,6 +449,14 @@ class _Layout:
     (shears, moments, slopes z' and deflections z: 4p - 2) and the two
     closure unknowns last.  Rows: the load rows of G and c, the beam rows,
     and the two equilibrium rows (sum G = 0, sum x G + sum c = 0) last.
+
+    The entries of every matrix of the pencils and the margin system fall in
+    named blocks (:data:`_BLOCKS`) whose places do not depend on q or on the
+    terms' values: :meth:`matrix` puts the blocks' values into the CSC
+    pattern of those blocks, made once per layout and set of blocks (the
+    sparse assembly from COO triplets cost more than the LU of the pencil
+    at the NASA deck's coarse meshes).  One layout per beam and couples
+    (:func:`_layout`).
     """
 
     def __init__(self, beam: SparseBeam, couples: bool) -> None:
@@ -457,11 +469,142 @@ class _Layout:
         self.deflection = self.beam + beam.deflection(np.arange(p))
         # the centreline slope (the angle of attack's): z', and the shear strain
         self.angle = beam.centreline(self.beam)
+        # weakly: the layout is cached for the beam (_LAYOUTS), which a strong
+        # reference from its value would keep alive for ever
+        self._beam = weakref.ref(beam)
+        self._places: dict[str, tuple[np.ndarray, np.ndarray]] | None = None
+        self._patterns: dict[tuple[str, ...], tuple] = {}
 
     def alpha(self, v: np.ndarray) -> np.ndarray:
         """The centreline slope at every station of the solution ``v``."""
         r, c, w = self.angle
         return np.bincount(r, weights=w * v[c], minlength=self.p)
+
+    def places(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """(rows, columns) of every block (:data:`_BLOCKS`) of this layout."""
+        if self._places is None:
+            beam, p, n = self._beam(), self.p, self.n
+            st, k = np.arange(p), np.arange(p - 1)
+            ar, ac, _ = self.angle
+            br, bc, _ = beam.relations(self.beam, 0, self.c)
+            # the string stiffness on the load rows and the deflections: its
+            # diagonal, then the entries above and below it (_string_values)
+            sr = np.concatenate([st, k, k + 1])
+            sc = self.deflection[np.concatenate([st, k + 1, k])]
+            er = np.array([n - 2, n - 2, n - 1])
+            ec = np.array([0, self.beam + beam.V(0), self.beam + beam.Mo(0)])
+            nl = self.beam
+            places = {
+                "identity": (st, st),
+                "lift": (ar, ac),
+                "string": (sr, sc),
+                "beam": (br, bc),
+                "equilibrium": (er, ec),
+                "closure": (
+                    np.tile(np.arange(nl), 2),
+                    np.repeat(np.array([n - 2, n - 1]), nl),
+                ),
+            }
+            if self.c is not None:
+                places["couple"] = (p + ar, ac)
+                places["couple identity"] = (p + st, p + st)
+                places["equilibrium"] = (
+                    np.append(er, n - 1),
+                    np.append(ec, p),
+                )
+            if self.p > PATTERN_MAX:  # made for each matrix (PATTERN_MAX)
+                return places
+            self._places = places
+        return self._places
+
+    def matrix(self, values: dict[str, np.ndarray]) -> scipy.sparse.csc_array:
+        """The CSC matrix whose blocks (the keys of ``values``, in the order of
+        :data:`_BLOCKS`) hold ``values``, every entry of them explicit (zeros
+        too: the lift's entries at q = 0 are in N0's pattern, which COLAMD
+        needs, :class:`_Equilibrated`); OverflowError when one is not
+        finite."""
+        names = tuple(b for b in _BLOCKS if b in values)
+        vals = np.concatenate([values[b] for b in names])
+        if not np.isfinite(vals).all():
+            raise OverflowError("the powered-flight system is not finite")
+        if self.p > PATTERN_MAX:  # from COO triplets (the same matrix)
+            places = self.places()
+            rows = np.concatenate([places[b][0] for b in names])
+            cols = np.concatenate([places[b][1] for b in names])
+            return scipy.sparse.csc_array((vals, (rows, cols)), shape=(self.n, self.n))
+        pattern = self._patterns.get(names)
+        if pattern is None:
+            pattern = self._patterns[names] = self._pattern(names)
+        indices, indptr, order = pattern
+        return scipy.sparse.csc_array(
+            (vals[order], indices, indptr), shape=(self.n, self.n)
+        )
+
+    def _pattern(self, names: tuple[str, ...]):
+        """The CSC indices and index pointer of the blocks ``names``, and
+        where each of their concatenated values goes (no block shares an
+        entry with another or with itself)."""
+        places = self.places()
+        rows = np.concatenate([places[b][0] for b in names])
+        cols = np.concatenate([places[b][1] for b in names])
+        n = self.n
+        key = cols.astype(np.int64) * n + rows
+        order = np.argsort(key, kind="stable")
+        key = key[order]
+        if key.size > 1 and not (np.diff(key) > 0).all():  # pragma: no cover
+            raise AssertionError("two entries of the trim pencil share a place")
+        indices = (key % n).astype(np.int32)
+        indptr = np.searchsorted(key // n, np.arange(n + 1)).astype(np.int32)
+        return indices, indptr, order
+
+
+#: The blocks of the trim pencil's and the margin system's entries
+#: (:meth:`_Layout.matrix`): the identity of the load rows G, the lift
+#: -q C z' (the centreline slope), the string stiffness -K z, the couple
+#: rows' -q s z' and identity, the beam recurrences, the equilibrium rows and
+#: the two closure columns on the load rows.
+_BLOCKS = (
+    "identity",
+    "lift",
+    "string",
+    "couple",
+    "couple identity",
+    "beam",
+    "equilibrium",
+    "closure",
+)
+
+#: Up to this many stations :meth:`_Layout.matrix` keeps the CSC pattern of
+#: each set of blocks; beyond, it converts COO triplets each time, as scipy
+#: does (the same matrix): there the conversion is a small part of the LU's
+#: cost, while the patterns' index arrays would be held with the beam (about
+#: 60 MB at 96,876 stations, where the argsort that makes them costs as much
+#: as the conversion); so are the blocks' places.
+PATTERN_MAX = MARGIN_GMRES_MIN
+
+#: One layout per beam and couples (:func:`_layout`); dropped with the beam.
+_LAYOUTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _layout(beam: SparseBeam, couples: bool) -> _Layout:
+    """The :class:`_Layout` of ``beam`` with or without couple rows, made
+    once (its patterns serve every matrix of that beam)."""
+    per_beam = _LAYOUTS.setdefault(beam, {})
+    lay = per_beam.get(couples)
+    if lay is None:
+        lay = per_beam[couples] = _Layout(beam, couples)
+    return lay
+
+
+def _string_values(beam: SparseBeam, p_load: np.ndarray) -> np.ndarray:
+    """-K of the axial station loads ``p_load`` in the order of the layout's
+    "string" block: the diagonal -(k_{n-1} + k_n), then +k_k above and below
+    it (:func:`lvlib.structure.beam.string_coefficients`)."""
+    k = beam.string_coefficients(p_load)
+    diag = np.empty(beam.p)
+    diag[0], diag[-1] = k[0], k[-1]
+    diag[1:-1] = k[1:] + k[:-1]
+    return np.concatenate([-diag, k, k])
 
 
 def _assemble(
@@ -473,18 +616,19 @@ def _assemble(
 ):
     """What the trim pencil and the margin system share (one assembly).
 
-    Returns the COO triplets of every row except the two closure columns,
+    Returns the values of every block except the two closure columns (a
+    dict by block, :meth:`_Layout.matrix`),
     the layout, the normal-acceleration column of the load rows as its
     constant and q parts (inertia m, the crossflow's lift and the axial loads'
     transverse component), the axial station loads and the relative drag
-    delta.  With ``q_part`` the triplets are those of the q-dependent entries
+    delta.  With ``q_part`` the blocks are those of the q-dependent entries
     only, per unit q (the lift's and the couple's, the drag's string
     stiffness): the parameter part of a pencil assembled as it is, not as the
     difference of two assemblies (which lost the drag's and the lift's digits
     to the thrust's: eps T / (q d) relative).
 
     With ``along`` (a :class:`_Terms` holding a direction dT, dd, dC, ds of
-    the parameters at the same q; ``s`` None for ds = 0), the triplets are
+    the parameters at the same q; ``s`` None for ds = 0), the blocks are
     those of the derivative of the shared rows along it, and the loads are
     :func:`_loads`' along it.  Every entry of these rows is linear in (T, d,
     C, s) jointly, or independent of them: the lift -q C z' and couple
@@ -496,50 +640,31 @@ def _assemble(
     K(dT mu + q delta(dd)).
     """
     p = beam.p
-    lay = _Layout(beam, t.s is not None)
+    lay = _layout(beam, t.s is not None)
     if along is not None:
         (acc0, acc1), pl, delta = _loads(beam, t, q, along=along)
-        K = beam.string(pl).tocoo()
+        K = _string_values(beam, pl)
         C, s, qq = along.C, along.s, q
     else:
         (acc0, acc1), pl, delta = _loads(beam, t, q)
-        K = beam.string(delta if q_part else pl).tocoo()
+        K = _string_values(beam, delta if q_part else pl)
         C, s, qq = t.C, t.s, 1.0 if q_part else q
     part = q_part or along is not None
-    st = np.arange(p)
-    ar, ac, aw = lay.angle
-    rows = [ar, K.row]
-    cols = [ac, lay.deflection[K.col]]
-    vals = [-qq * C[ar] * aw, -K.data]
+    ar, _, aw = lay.angle
+    blocks = {"lift": -qq * C[ar] * aw, "string": K}
     if not part:
-        rows, cols, vals = [st] + rows, [st] + cols, [np.ones(p)] + vals
+        blocks["identity"] = np.ones(p)
     if lay.c is not None:
         if s is not None:
-            rows.append(p + ar)
-            cols.append(ac)
-            vals.append(-qq * s[ar] * aw)
+            blocks["couple"] = -qq * s[ar] * aw
         if not part:
-            rows.append(p + st)
-            cols.append(p + st)
-            vals.append(np.ones(p))
+            blocks["couple identity"] = np.ones(p)
     if part:
-        trip = (np.concatenate(rows), np.concatenate(cols), np.concatenate(vals))
-        return trip, lay, (acc0, acc1), pl, delta
-    br, bc, bv = beam.relations(lay.beam, 0, lay.c)
-    rows.append(br)
-    cols.append(bc)
-    vals.append(bv)
+        return blocks, lay, (acc0, acc1), pl, delta
+    blocks["beam"] = beam.relations(lay.beam, 0, lay.c)[2]
     # equilibrium: sum G = G_0 + V_0, sum x G + sum c = M_0 + c_0
-    n = lay.n
-    rows.append(np.array([n - 2, n - 2, n - 1]))
-    cols.append(np.array([0, lay.beam + beam.V(0), lay.beam + beam.Mo(0)]))
-    vals.append(np.ones(3))
-    if lay.c is not None:
-        rows.append(np.array([n - 1]))
-        cols.append(np.array([p]))
-        vals.append(np.ones(1))
-    trip = (np.concatenate(rows), np.concatenate(cols), np.concatenate(vals))
-    return trip, lay, (acc0, acc1), pl, delta
+    blocks["equilibrium"] = np.ones(3 if lay.c is None else 4)
+    return blocks, lay, (acc0, acc1), pl, delta
 
 
 def _loads(beam: SparseBeam, t: _Terms, q: float, along: _Terms | None = None):
@@ -580,16 +705,9 @@ def _loads(beam: SparseBeam, t: _Terms, q: float, along: _Terms | None = None):
     return (acc0, acc1), pl, delta
 
 
-def _matrix(trip, lay: _Layout, closure: tuple[np.ndarray, np.ndarray]):
+def _matrix(blocks: dict, lay: _Layout, closure: tuple[np.ndarray, np.ndarray]):
     """The sparse matrix of the shared rows and the two closure columns."""
-    r, c, v = trip
-    n_load = lay.beam
-    rows = np.concatenate([r, np.arange(n_load), np.arange(n_load)])
-    cols = np.concatenate([c, np.full(n_load, lay.n - 2), np.full(n_load, lay.n - 1)])
-    vals = np.concatenate([v, closure[0], closure[1]])
-    if not np.isfinite(vals).all():
-        raise OverflowError("the powered-flight system is not finite")
-    return scipy.sparse.csc_array((vals, (rows, cols)), shape=(lay.n, lay.n))
+    return lay.matrix({**blocks, "closure": np.concatenate(closure)})
 
 
 def _pencil(beam: SparseBeam, t: _Terms, q: float) -> scipy.sparse.csc_array:
@@ -602,13 +720,13 @@ def _pencil(beam: SparseBeam, t: _Terms, q: float) -> scipy.sparse.csc_array:
     root); with a' = a_z - k theta_0 and psi = q theta_0 the psi column is
     the q-part of c_theta + k c_a, and the a' column is c_a.
     """
-    trip, lay, (acc0, acc1), _, delta = _assemble(beam, t, q)
+    blocks, lay, (acc0, acc1), _, delta = _assemble(beam, t, q)
     p = beam.p
     psi = _rigid_k(beam, t) * acc1
     psi[:p] -= t.C + delta
     if t.s is not None:
         psi[p:] -= t.s
-    return _matrix(trip, lay, (psi, acc0 + q * acc1))
+    return _matrix(blocks, lay, (psi, acc0 + q * acc1))
 
 
 def _pencil_parts(beam: SparseBeam, t: _Terms):
@@ -616,8 +734,8 @@ def _pencil_parts(beam: SparseBeam, t: _Terms):
     directly (the psi column is q-independent; the a' column's q part is
     acc1)."""
     N0 = _pencil(beam, t, 0.0)
-    trip, lay, (_, acc1), _, _ = _assemble(beam, t, 1.0, q_part=True)
-    return N0, _matrix(trip, lay, (np.zeros_like(acc1), acc1))
+    blocks, lay, (_, acc1), _, _ = _assemble(beam, t, 1.0, q_part=True)
+    return N0, _matrix(blocks, lay, (np.zeros_like(acc1), acc1))
 
 
 def _rigid_k(beam: SparseBeam, t: _Terms) -> float:
@@ -651,7 +769,7 @@ def _pencil_part(
     """
     if t.model == "lar12004" and along.T != 0:
         raise ValueError("the (psi, a') pencil is not affine in LAR-12004's T")
-    trip, lay, (da0, da1), _, _ = _assemble(beam, t, q, along=along)
+    blocks, lay, (da0, da1), _, _ = _assemble(beam, t, q, along=along)
     (_, acc1), _, _ = _loads(beam, t, q)
     p = beam.p
     k, dk = _rigid_k(beam, t), along.T / beam.M
@@ -661,7 +779,7 @@ def _pencil_part(
     psi[:p] -= along.C + (along.d - beam.m / beam.M * along.d.sum())
     if t.s is not None and along.s is not None:
         psi[p:] -= along.s
-    return _matrix(trip, lay, (psi, da0 + q * da1))
+    return _matrix(blocks, lay, (psi, da0 + q * da1))
 
 
 def _fixed_q(beam: SparseBeam, t: _Terms, q: float) -> scipy.sparse.csc_array:
@@ -674,13 +792,13 @@ def _fixed_q(beam: SparseBeam, t: _Terms, q: float) -> scipy.sparse.csc_array:
     reading: beta is 1 - lambda x_cg T / (M U^2)).  Its determinant is the
     (psi, a') form's times q, so the roots at q > 0 are the same.
     """
-    trip, lay, (acc0, acc1), pl, _ = _assemble(beam, t, q)
+    blocks, lay, (acc0, acc1), pl, _ = _assemble(beam, t, q)
     p = beam.p
     theta = np.zeros(lay.beam)
     theta[:p] = -(q * t.C + pl)
     if t.s is not None:
         theta[p:] = -q * t.s
-    return _matrix(trip, lay, (theta, acc0 + q * acc1))
+    return _matrix(blocks, lay, (theta, acc0 + q * acc1))
 
 
 def _fixed_q_part(
@@ -692,13 +810,13 @@ def _fixed_q_part(
     and a_z column acc0 + q acc1 linear in them (:func:`_loads`), so the
     part is -(q dC + dp), -q ds and d acc0 + q d acc1, with the shared rows'
     (:func:`_assemble` with ``along``)."""
-    trip, lay, (da0, da1), dpl, _ = _assemble(beam, t, q, along=along)
+    blocks, lay, (da0, da1), dpl, _ = _assemble(beam, t, q, along=along)
     p = beam.p
     theta = np.zeros(lay.beam)
     theta[:p] = -(q * along.C + dpl)
     if t.s is not None and along.s is not None:
         theta[p:] = -q * along.s
-    return _matrix(trip, lay, (theta, da0 + q * da1))
+    return _matrix(blocks, lay, (theta, da0 + q * da1))
 
 
 def _in_thrust(t: _Terms):
@@ -876,6 +994,159 @@ def _divergence_pencil(beam: SparseBeam, N0, N1, q: float | None) -> _Equilibrat
         else:
             return pencil
     return _Equilibrated(N0, N1)
+
+
+def _flight_pencil(beam: SparseBeam, N0, N1, q: float | None) -> _Equilibrated:
+    """The equilibrated divergence pencil of :func:`flight_stability`: from
+    :data:`MARGIN_GMRES_MIN` stations :func:`_divergence_pencil`'s; below,
+    factored at the flight q > 0 too (its LU that of N(q), which makes the
+    flexible margin a rank-2 change of it, :func:`_flexible_margin`, instead
+    of an LU of its own) where the shifted search of q_div costs no more than
+    the unshifted one: when the condensed operator has fewer than
+    :data:`~lvlib.stability.roots.ARNOLDI_FIRST` rows (LAPACK's eigenvalues of
+    either operator) or more than :data:`~lvlib.stability.roots.DENSE_MAX`
+    (ARPACK's, whose shifted probe asks for 4 eigenvalues instead of 8).  In
+    between, the unshifted search asks ARPACK first and the shifted one would
+    take LAPACK's O(r^3): the pencil is factored at 0, as it is when N(q) is
+    singular.  q_div's ``searched`` bound, which a shifted search reports
+    differently (:func:`lvlib.stability.roots.find_root`), is not a result."""
+    if beam.p >= MARGIN_GMRES_MIN or q is None or not q > 0:
+        return _divergence_pencil(beam, N0, N1, q)
+    N1 = _canonical(N1)
+    r = np.unique(N1.indices[N1.data != 0]).size  # the condensed operator's rows
+    if ARNOLDI_FIRST <= r <= DENSE_MAX:
+        return _Equilibrated(N0, N1)
+    pencil = _Equilibrated(N0, N1, shift=q)
+    try:
+        _ = pencil.lu
+    except np.linalg.LinAlgError:
+        return _Equilibrated(N0, N1)
+    return pencil
+
+
+class _Reshifted:
+    """A pencil A + t B whose A + sigma B is the flight matrix N(q) that a
+    shifted divergence pencil (``flight``, :func:`_flight_pencil`) has
+    factored, but for its two closure columns (the fixed-q form's theta_0 and
+    a_z, :func:`_fixed_q`, where the (psi, a') form has psi and a'), solved
+    with that LU: for :func:`condensed` (the attributes it reads: ``A``,
+    ``B``, ``lu``, ``shift``), so that the critical thrust's and tail force's
+    pencils, shifted to the flight condition (T, k = 1), need no LU of
+    their own.
+
+    Equilibrated with ``flight``'s row and column scalings (the closure
+    columns scaled to largest entry 1), A + sigma B is S + P_R^T D [0 I],
+    S ``flight``'s factored matrix: D is the difference of the closure
+    columns on the load rows R, and a solve is a rank-2 change of S's
+    (Sherman-Morrison-Woodbury, :func:`_rank2_solver`: two solves once, one
+    per right-hand side).  The other entries of A + sigma B are S's up to
+    round-off (the same matrix, assembled along another parameter).
+    ``solver`` is None when the 2 x 2 capacitance matrix is not well
+    conditioned (A + sigma B nearly singular while S is not).
+    """
+
+    def __init__(self, A, B, shift: float, flight: _Equilibrated, nl: int) -> None:
+        n = A.shape[0]
+        r, c = flight.r, flight.c.copy()
+        A, B = _canonical(A), _canonical(B)
+        cl = _closure(A, nl) + shift * _closure(B, nl)
+        cl *= r[:nl, None]
+        for j in range(2):
+            big = np.abs(cl[:, j]).max()
+            c[n - 2 + j] = 1.0 / big if big > 0 else 1.0
+        D = cl * c[n - 2 :] - _closure(flight.S, nl)
+        self.shift = float(shift)
+        self.A, self.B = _scaled(A, r, c), _scaled(B, r, c)
+        solve = None
+        if np.isfinite(D).all():
+            solve = _rank2_solver(flight.lu, D, n, nl)
+        self.solver = None if solve is None else _Solver(solve)
+        self.lu = self.solver
+
+
+def _closure(A, nl: int) -> np.ndarray:
+    """The two closure columns (the last two) of the canonical CSC ``A`` on
+    the first ``nl`` rows, dense (the load rows, which alone have them)."""
+    n = A.shape[1]
+    out = np.zeros((nl, 2))
+    for j in range(2):
+        at = slice(int(A.indptr[n - 2 + j]), int(A.indptr[n - 1 + j]))
+        rows = A.indices[at]
+        keep = rows < nl
+        out[rows[keep], j] = A.data[at][keep]
+    return out
+
+
+class _Solver:
+    """``solve(b)`` of a ``solve(f, rtol) -> (x, residual)`` function (the
+    rank-2 solver of :func:`_rank2_solver`), as SuperLU's factor has it."""
+
+    def __init__(self, solve) -> None:
+        self._solve = solve
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        return self._solve(np.asarray(b, dtype=float), 0.0)[0]
+
+
+def _reshifted_roots(
+    A, B, shift: float, flight: _Equilibrated | None, nl: int, select, limit: float
+) -> Root | None:
+    """The root of the pencil A + t B (:func:`_roots`, ``warn`` off) from
+    its operator shift-inverted at ``shift`` with ``flight``'s LU
+    (:class:`_Reshifted`), where that gives the unshifted search's answer;
+    None where it may not (the caller then searches unshifted, with an LU
+    of A).  ``select`` must choose by the smallest |t| its rule admits
+    (:func:`~lvlib.stability.roots.below`).
+
+    The unshifted search reports the root chosen among the eigenvalues of
+    largest |mu| = 1/|t| and the bound min(|t|_min / ZERO_TOL, limit), with
+    |t|_min the smallest |t| of every root (the largest |mu|): the limit,
+    unless a root lies within ZERO_TOL ``limit`` of 0 (the pencil at t = 0
+    singular to 1e-10).
+
+    * Below :data:`~lvlib.stability.roots.ARNOLDI_FIRST` rows both
+      searches take LAPACK's every eigenvalue: the same roots, and the
+      shifted bound is min(|t - shift|_min / ZERO_TOL - shift, limit), the
+      limit too unless a root lies within ZERO_TOL ``limit`` of the shift; a
+      shifted search that reports less than ``limit`` is not taken.
+    * Beyond :data:`~lvlib.stability.roots.DENSE_MAX` rows ARPACK's
+      shifted search chooses among the roots within its radius R about the
+      shift, every root with |t| <= R - shift, and reports that as its
+      bound.  Where it finds the root, every root of smaller |t| is among
+      those, the real one nearest 0 too: the root is the unshifted
+      search's, and so is the bound, the limit, when no real root it was
+      given lies within ZERO_TOL ``limit`` of 0 (the one case it cannot
+      exclude: a complex root there).  Where it finds none its bound means
+      something else (how far about the shift it looked), and the unshifted
+      search answers.
+    * In between, the unshifted search asks ARPACK first and the shifted
+      one would take LAPACK's O(r^3): not taken.
+    """
+    if flight is None or flight.shift == 0:
+        return None
+    Bc = _canonical(B)
+    r = np.unique(Bc.indices[Bc.data != 0]).size
+    dense = dense_path(r)
+    if dense and r >= ARNOLDI_FIRST:
+        return None
+    pencil = _Reshifted(A, B, shift, flight, nl)
+    if pencil.solver is None:
+        return None
+    given = []  # the real roots the search chose from
+
+    def chosen(t):
+        given.append(np.abs(t))
+        return select(t)
+
+    root = _roots(A, B, chosen, limit, False, pencil=pencil)
+    if dense:
+        return root if root.searched == limit else None
+    if root.value is None:
+        return None
+    nearest = min((float(t.min()) for t in given if t.size), default=math.inf)
+    if not nearest >= ZERO_TOL * limit:
+        return None
+    return Root(root.value, limit)
 
 
 def _lu(A, order: _Order | None = None):
@@ -1072,7 +1343,9 @@ def condensed(
     says = dict(what=what) if beyond is None else dict(what=what, beyond=beyond)
     if r == 0:
         return Condensed(0, **says)
-    Br = B[rows]
+    # B_R: B's rows that are not empty, so B's entries in B's order
+    ptr = np.append(B.indptr[rows], B.indptr[rows[-1] + 1])
+    Br = scipy.sparse.csr_array((B.data, B.indices, ptr), shape=(r, B.shape[1]))
     n = A.shape[0]
     lu = pencil.lu
 
@@ -1389,13 +1662,14 @@ def flight_stability(
     with _refusals(v):
         # divergence in q and the flexible margin: with every powered-flight
         # term off, the classical condensation of the same pencil
+        pencil = None
         if CLASSICAL_CLOSED_FORM and _classical(terms):
             trim = ClassicalTrim(mod.vehicle)
             q_div = trim.q_div(C)
             flex = None if q is None else trim.flexible_margin(C, q)
         else:
             N0, N1 = _pencil_parts(mod, terms)
-            pencil = _divergence_pencil(mod, N0, N1, q)  # its LU serves the margin
+            pencil = _flight_pencil(mod, N0, N1, q)  # its LU serves the margin
             q_div = _roots(
                 N0,
                 N1,
@@ -1430,8 +1704,16 @@ def flight_stability(
                 k1 = _lift_multiplier_div(mod, terms, q, c_in)
             if k1 is not None:
                 gsm = float(((1.0 - k1) * (c_in @ (mod.x_cg - mod.x)) - ssum) / C.sum())
-            t_crit = _critical_thrust(mod, terms, q)
-            f_crit = _critical_tail_force(mod, terms, q, f_tail)
+            # the critical loads' pencils shifted to the flight condition
+            # share the LU of N(q) where _flight_pencil made one below
+            # MARGIN_GMRES_MIN stations (beyond, the unshifted searches stay:
+            # at 96,876 stations RAM III's critical thrust from N(q)'s LU is
+            # 4e-9 from theirs)
+            flight = None
+            if pencil is not None and pencil.shift == q and p < MARGIN_GMRES_MIN:
+                flight = pencil
+            t_crit = _critical_thrust(mod, terms, q, flight)
+            f_crit = _critical_tail_force(mod, terms, q, f_tail, flight)
             # (above by more than round-off: at q = q_div, T is the root)
             if t_crit.value is not None and T > t_crit.value * (1 + 1e-8):
                 warnings.warn(
@@ -1562,7 +1844,9 @@ def _nearest_nontrivial(r: np.ndarray) -> int | None:
     return None if ok.size == 0 else int(ok[np.argmin(np.abs(r[ok]))])
 
 
-def _critical_thrust(mod, t: _Terms, q: float) -> Root:
+def _critical_thrust(
+    mod, t: _Terms, q: float, flight: _Equilibrated | None = None
+) -> Root:
     r"""The smallest thrust > 0 that diverges at q, among the thrusts the
     lumped model resolves (below ``mod.axial_resolution``, the Euler load of
     its weakest segment; a root above it is a shape of one segment, which
@@ -1585,7 +1869,9 @@ def _critical_thrust(mod, t: _Terms, q: float) -> Root:
     A = form(mod, t0, q)
     B = part(mod, t0, q, _direction(t, T=1.0))
     limit = _thrust_reach(mod, t, q, form)
-    return _roots(A, B, below(limit), limit, False)
+    nl = mod.p if t.s is None else 2 * mod.p
+    root = _reshifted_roots(A, B, t.T, flight, nl, below(limit), limit)
+    return _roots(A, B, below(limit), limit, False) if root is None else root
 
 
 def _thrust_reach(mod, t: _Terms, q: float, form=None) -> float:
@@ -1602,17 +1888,26 @@ def _thrust_reach(mod, t: _Terms, q: float, form=None) -> float:
     return reach
 
 
-def _critical_tail_force(mod, t: _Terms, q: float, f_tail: float) -> Root:
+def _critical_tail_force(
+    mod, t: _Terms, q: float, f_tail: float, flight: _Equilibrated | None = None
+) -> Root:
     """Scale every axial load by k; k * (compression at x = 0+) at the
     smallest k > 0 that diverges, and |k f_tail| searched (below the
-    resolved compression, as for the thrust)."""
+    resolved compression, as for the thrust).  ``flight``: the divergence
+    pencil factored at the flight q (:func:`_flight_pencil`), whose LU
+    serves the pencil shifted to k = 1, the flight condition
+    (:func:`_reshifted_roots`)."""
     if t.T == 0 and not t.d.any():
-        t, f_tail = replace(t, T=1.0), 1.0
+        # no axial load at the flight condition: k = 1 is not it
+        t, f_tail, flight = replace(t, T=1.0), 1.0, None
     if f_tail == 0:
         return Root(None, 0.0)
     A, B, form = _axial_pencil(mod, t, q)
     limit = _thrust_reach(mod, t, q, form) / abs(f_tail)
-    k = _roots(A, B, below(limit), limit, False)
+    nl = mod.p if t.s is None else 2 * mod.p
+    k = _reshifted_roots(A, B, 1.0, flight, nl, below(limit), limit)
+    if k is None:
+        k = _roots(A, B, below(limit), limit, False)
     value = None if k.value is None else float(k.value * f_tail)
     return Root(value, float(k.searched * abs(f_tail)))
 
@@ -1659,13 +1954,15 @@ def _flexible_margin(
 
     From :data:`MARGIN_GMRES_MIN` stations, with the divergence pencil's LU
     (``pencil``, of N0 + q N1: at the flight q, :func:`_divergence_pencil`,
-    or at 0) and q at most :data:`MARGIN_GMRES_INDEX` q_div, by
+    or at 0), and below them when that LU is of N(q) itself
+    (:func:`_flight_pencil`: the margin system is then a rank-2 change of
+    it), with q at most :data:`MARGIN_GMRES_INDEX` q_div, by
     :func:`_margin_gmres`; else (and when that does not settle) by a direct
     solve of the margin system.
     """
     if (
         pencil is not None
-        and beam.p >= MARGIN_GMRES_MIN
+        and (beam.p >= MARGIN_GMRES_MIN or pencil.shift == q)
         and q > 0
         and (q_div is None or q <= MARGIN_GMRES_INDEX * q_div)
     ):
@@ -1896,9 +2193,9 @@ def _alpha(lay: _Layout, t: _Terms, beam: SparseBeam, v: np.ndarray) -> np.ndarr
 def _margin_q_part(beam: SparseBeam, t: _Terms):
     """The q part of the margin system, A(q) = A(0) + q A1, b(q) = b(0) + q
     b1, assembled directly (:func:`_assemble` with ``q_part``)."""
-    trip, lay, (_, acc1), _, delta = _assemble(beam, t, 1.0, q_part=True)
+    blocks, lay, (_, acc1), _, delta = _assemble(beam, t, 1.0, q_part=True)
     p = beam.p
-    A1 = _matrix(trip, lay, (acc1, np.zeros_like(acc1)))
+    A1 = _matrix(blocks, lay, (acc1, np.zeros_like(acc1)))
     b1 = np.zeros(lay.n)
     b1[:p] = t.C + delta
     if t.s is not None:
@@ -1908,11 +2205,11 @@ def _margin_q_part(beam: SparseBeam, t: _Terms):
 
 def _margin_system(beam: SparseBeam, t: _Terms, q: float):
     """A v = b for v = (G, [c], beam, a_z, thetaddot) at tail slope 1."""
-    trip, lay, (acc0, acc1), pl, _ = _assemble(beam, t, q)
+    blocks, lay, (acc0, acc1), pl, _ = _assemble(beam, t, q)
     p = beam.p
     pitch = np.zeros(lay.beam)
     pitch[:p] = beam.m * beam.dx
-    A = _matrix(trip, lay, (acc0 + q * acc1, pitch))
+    A = _matrix(blocks, lay, (acc0 + q * acc1, pitch))
     b = np.zeros(lay.n)
     b[:p] = q * t.C + pl  # K x + T e0 = p (rigid rotation), plus the lift
     if t.s is not None:

@@ -1,5 +1,7 @@
 """The divergence pencil factored at the flight q (a shift) from
-``flight.MARGIN_GMRES_MIN`` stations, and the shift-inverted root search.
+``flight.MARGIN_GMRES_MIN`` stations, and below them where the shifted search
+costs no more (``flight._flight_pencil``, with the critical loads' pencils
+on the same LU), and the shift-inverted root search.
 
 With the LU of N(sigma) = N0 + sigma N1, the roots t of det(N0 + t N1) = 0
 are t = sigma + 1/mu over the eigenvalues mu of -N(sigma)^-1 N1 (condensed to
@@ -33,7 +35,8 @@ from strategies import lifting_vehicle, refined_ram3_with_drag
 
 import lvlib
 from lvlib.stability import flight
-from lvlib.stability.roots import Condensed, find_root, smallest_positive
+from lvlib.stability.roots import Condensed, below, find_root, smallest_positive
+from lvlib.structure.beam import SparseBeam
 
 SPEED = 600.0  # m/s
 TERMS = dict(thrust=2e5, drag=True, crossflow=True, speed=SPEED)
@@ -236,16 +239,84 @@ def test_the_rank2_margin_falls_back_to_the_direct_solve(monkeypatch):
     assert new.static_margin_flexible_m == direct.static_margin_flexible_m
 
 
-def test_small_vehicles_are_not_shifted(monkeypatch):
+def _flight_shifts(monkeypatch):
+    """Record the shift of every divergence pencil flight_stability makes
+    below MARGIN_GMRES_MIN stations (``flight._flight_pencil``)."""
+    shifts = []
+    make = flight._flight_pencil
+
+    def spy(*a):
+        pencil = make(*a)
+        shifts.append(pencil.shift)
+        return pencil
+
+    monkeypatch.setattr(flight, "_flight_pencil", spy)
+    return shifts
+
+
+def test_small_vehicles_are_shifted_where_the_search_costs_the_same(monkeypatch):
     """Below MARGIN_GMRES_MIN stations (the golden outputs' sizes) the pencil
-    keeps its LU at 0, and without a flight q as well."""
-    v = refined_ram3_with_drag(16, couple=True)
-    assert v.n_stations < flight.MARGIN_GMRES_MIN
-    shifts = _shift_used(monkeypatch)
-    lvlib.flight_stability(v, body_moment=True, **TERMS)
-    big = refined_ram3_with_drag(64, couple=False)
-    lvlib.flight_stability(big, q=0.0, **TERMS)
-    assert shifts == [0.0, 0.0]
+    is factored at the flight q when its condensed operator has fewer rows
+    than ARNOLDI_FIRST or more than DENSE_MAX (LAPACK's or ARPACK's
+    eigenvalues either way), at 0 in between (where the unshifted search asks
+    ARPACK first) and without a flight q."""
+    shifts = _flight_shifts(monkeypatch)
+    few = refined_ram3_with_drag(1, couple=False)  # 32 rows
+    between = refined_ram3_with_drag(4, couple=True)  # 177 rows
+    many = refined_ram3_with_drag(16, couple=True)  # 693 rows
+    assert many.n_stations < flight.MARGIN_GMRES_MIN
+    for v in (few, between, many):
+        lvlib.flight_stability(v, body_moment=v.cma_s is not None, **TERMS)
+    lvlib.flight_stability(few, q=0.0, **TERMS)
+    q = few.dynamic_pressure
+    assert shifts == [q, 0.0, q, 0.0]
+
+
+@pytest.mark.parametrize("model", flight.AXIAL_MODELS)
+@pytest.mark.parametrize("factor, couple", [(1, False), (2, True), (16, True)])
+def test_small_shifted_pencils_agree_with_the_unshifted(
+    model, factor, couple, monkeypatch
+):
+    """Below MARGIN_GMRES_MIN stations, factored at the flight q (q_div from
+    the shifted search, the margin a rank-2 change of N(q)'s LU, and the
+    critical thrust's and tail force's pencils shifted to the flight
+    condition with that LU, flight._Reshifted: LAPACK's eigenvalues at 32
+    and 63 stations, ARPACK's at 497) against every pencil factored by
+    itself: the same roots and margins to 1e-12 and the same searched
+    bounds."""
+    v = refined_ram3_with_drag(factor, couple)
+    terms = dict(body_moment=couple, model=model, **TERMS)
+    with monkeypatch.context() as m:
+        m.setattr(
+            flight, "_flight_pencil", lambda b, N0, N1, q: flight._Equilibrated(N0, N1)
+        )
+        old = lvlib.flight_stability(v, **terms)
+    answered = []
+    reshifted = flight._reshifted_roots
+
+    def spy(*a):
+        root = reshifted(*a)
+        answered.append(root is not None)
+        return root
+
+    with monkeypatch.context() as m:
+        shifts = _flight_shifts(m)
+        m.setattr(flight, "_reshifted_roots", spy)
+        new = lvlib.flight_stability(v, **terms)
+    assert shifts == [v.dynamic_pressure]
+    assert answered == [True, True]  # the critical thrust and tail force
+    for f in (
+        "q_div_Pa",
+        "static_margin_flexible_m",
+        "critical_thrust_N",
+        "critical_tail_axial_force_N",
+    ):
+        assert getattr(new, f) == pytest.approx(getattr(old, f), rel=1e-12), f
+    assert new.critical_thrust_searched_N == old.critical_thrust_searched_N
+    assert (
+        new.critical_tail_axial_force_searched_N
+        == old.critical_tail_axial_force_searched_N
+    )
 
 
 def test_a_singular_shifted_pencil_is_not_shifted():
@@ -291,3 +362,37 @@ def test_an_unconverged_shifted_search_starts_over_unshifted(monkeypatch):
     assert shifted.static_margin_flexible_m == pytest.approx(
         plain.static_margin_flexible_m, rel=1e-9
     )
+
+
+@pytest.mark.parametrize("factor", [1, 16])
+def test_a_reshifted_search_that_finds_no_root_is_not_taken(factor):
+    """Searched below the critical thrust, the critical thrust's pencil shifted
+    to the flight thrust with N(q)'s LU finds no root; its bound (how far
+    about the shift it looked, on ARPACK's path) is not the unshifted
+    search's, so flight._reshifted_roots declines (None) on ARPACK's path, and
+    on LAPACK's gives the unshifted search's answer; with the limit above
+    the root, the root, to 1e-12."""
+    v = refined_ram3_with_drag(factor, couple=True)
+    mod = SparseBeam(v)
+    T, d, _, _ = flight.resolve_terms(v, thrust=TERMS["thrust"])
+    lam = lvlib.model.vehicle.crossflow_factor(v, SPEED, True)
+    t = flight._Terms(C=v.cna_s, s=v.cma_s, d=d, T=T, lam=lam)
+    q = v.dynamic_pressure
+    N0, N1 = flight._pencil_parts(mod, t)
+    pencil = flight._flight_pencil(mod, N0, N1, q)
+    assert pencil.shift == q
+    A = flight._pencil(mod, replace(t, T=0.0), q)
+    B = flight._pencil_part(mod, replace(t, T=0.0), q, flight._direction(t, T=1.0))
+    root = flight._roots(A, B, below(np.inf), np.inf, False)
+    nl = 2 * mod.p
+    for limit in (0.5 * root.value, 2.0 * root.value):
+        old = flight._roots(A, B, below(limit), limit, False)
+        new = flight._reshifted_roots(A, B, T, pencil, nl, below(limit), limit)
+        if new is None:
+            assert factor == 16 and old.value is None
+            continue
+        assert new.searched == old.searched
+        if old.value is None:
+            assert new.value is None
+        else:
+            assert new.value == pytest.approx(old.value, rel=1e-12)
