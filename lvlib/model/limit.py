@@ -90,6 +90,7 @@ def refine(
     n_max: int = N_MAX,
     what: str = "quantity",
     counts: np.ndarray | None = None,
+    lump: Callable[[np.ndarray], Vehicle] | None = None,
 ) -> RefinedValue:
     """Continuous limit of a quantity of the lumped vehicle, by mesh doubling.
 
@@ -123,6 +124,10 @@ def refine(
         Name of the quantity, for the warning.
     counts : ndarray of int, optional
         The first mesh's elements per segment (instead of ``n_start``).
+    lump : callable, optional
+        counts -> the lumped mesh (default ``dv.lumped(counts=counts)``; the
+        continuous-limit decorator passes its own, which lumps each mesh
+        once for the whole refinement).
 
     Returns
     -------
@@ -138,7 +143,7 @@ def refine(
     err = np.full(1, np.inf)
     cplx = False  # a complex quantity is refined as its real and imaginary parts
     while True:
-        v = dv.lumped(counts=counts)
+        v = dv.lumped(counts=counts) if lump is None else lump(counts)
         raw = np.atleast_1d(np.asarray(quantity(v)))
         if np.iscomplexobj(raw) and not cplx:
             cplx = True  # the meshes before were real: zero imaginary parts
@@ -457,16 +462,16 @@ def continuous(
 
     default_rtol = rtol
 
-    def _first_mesh(dv, arguments, needed) -> np.ndarray:
+    def _first_mesh(dv, arguments, needed, lump) -> np.ndarray:
         """Elements per segment of the refinement's first mesh: about N_START
         stations, doubled until it has ``needed``."""
         counts = dv.segment_counts(N_START)
-        natural = n = dv.lumped(counts=counts).n_stations
+        natural = n = lump(counts).n_stations
         if n >= needed:
             return counts
         while n < needed:
             counts = 2 * counts
-            n = dv.lumped(counts=counts).n_stations
+            n = lump(counts).n_stations
         cap = n_max
         if n_max_per_first is not None:
             cap = max(n_max, n_max_per_first * natural)
@@ -490,11 +495,21 @@ def continuous(
         )
 
         solved: dict[bytes, object] = {}  # each mesh is solved once
+        lumped: dict[bytes, Vehicle] = {}  # ... and lumped once
+        counts_of: dict[int, np.ndarray] = {}  # id of a mesh -> its counts
+
+        def lump(counts) -> Vehicle:
+            counts = np.asarray(counts, dtype=int)
+            key = counts.tobytes()
+            if key not in lumped:
+                lumped[key] = v = dv.lumped(counts=counts)
+                counts_of[id(v)] = counts  # (lumped keeps v, so the id stays its own)
+            return lumped[key]
 
         def at(counts, v=None):
             key = counts.tobytes()
             if key not in solved:
-                v = dv.lumped(counts=counts) if v is None else v
+                v = lump(counts) if v is None else v
                 try:
                     solved[key] = solve(v, **arguments, **extra(v, counts))
                 except VehicleDataError as e:  # name the files dv has, not the mesh's
@@ -509,8 +524,8 @@ def continuous(
                             dv,
                             f,
                             getattr(result, f),
-                            dv.lumped(counts=4 * counts).n_stations,
-                            dv.lumped(counts=counts).n_stations,
+                            lump(4 * counts).n_stations,
+                            lump(counts).n_stations,
                             what,
                             arguments.get("q", dv.dynamic_pressure),
                         )
@@ -524,14 +539,14 @@ def continuous(
 
         if n_stations is not None:
             return done(at(dv.segment_counts(n_stations)), {}, None)
-        counts = _first_mesh(dv, arguments, needed)
+        counts = _first_mesh(dv, arguments, needed, lump)
         coarse = at(counts)
 
         def beyond_reach(coarse, counts) -> bool:
             """A resolution-limited field None here, found four times finer
             beyond this mesh's reach."""
             finer = 4 * counts
-            if not resolved or dv.lumped(counts=finer).n_stations > n_max:
+            if not resolved or lump(finer).n_stations > n_max:
                 return False
             for f, searched in resolved.items():
                 if getattr(coarse, f) is None:
@@ -557,10 +572,9 @@ def continuous(
             order = [np.full(shape, np.nan) for shape in shapes]
             n_fine, converged, result = 0, True, coarse
         else:
-            meshes: dict[int, np.ndarray] = {}
 
             def quantity(v: Vehicle) -> np.ndarray:
-                r = at(meshes[v.n_stations], v)
+                r = at(counts_of[id(v)], v)  # v is one of lump's meshes
                 vals = [getattr(r, f) for f in names]
                 if any(val is None for val in vals):
                     gone = names[[val is None for val in vals].index(True)]
@@ -569,7 +583,7 @@ def continuous(
                             dv,
                             gone,
                             getattr(coarse, gone),
-                            dv.lumped(counts=counts).n_stations,
+                            lump(counts).n_stations,
                             v.n_stations,
                             what,
                             arguments.get("q", dv.dynamic_pressure),
@@ -579,15 +593,10 @@ def continuous(
 
             cap = n_max
             if n_max_per_first is not None:
-                cap = max(n_max, n_max_per_first * dv.lumped(counts=counts).n_stations)
-            c = counts
-            while True:  # the meshes refine() will use, keyed by their size
-                n = dv.lumped(counts=c).n_stations
-                meshes[n] = c
-                if n > cap:
-                    break
-                c = 2 * c
-            res = refine(dv, quantity, rtol=tol, n_max=cap, what=what, counts=counts)
+                cap = max(n_max, n_max_per_first * lump(counts).n_stations)
+            res = refine(
+                dv, quantity, rtol=tol, n_max=cap, what=what, counts=counts, lump=lump
+            )
             finest = counts * 2 ** (len(res.levels) - 1)
             result = coarse if base == "coarse" else at(finest)
             sizes = [int(np.prod(shape)) for shape in shapes]

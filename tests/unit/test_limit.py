@@ -61,3 +61,28 @@ def test_modes_under_thrust_reach_the_continuous_limit(nasa):
     tol = a.error_estimate["omega_rad_s"] + b.error_estimate["omega_rad_s"]
     assert np.all(np.abs(a.omega - b.omega) <= 10 * tol + 1e-9 * b.omega)
     assert a.error_estimate["converged"]
+
+
+def test_each_mesh_is_lumped_once_per_refinement(monkeypatch):
+    """The continuous limit lumps each mesh it uses once (the refinement,
+    its first-mesh and reach checks share the meshes), and no mesh finer
+    than the finest it solves: the NASA deck's divergence and flight
+    stability, every lumping counted by its elements per segment."""
+    from lvlib.model.distributed import DistributedVehicle
+
+    dv = lvlib.load_vehicle(lvlib.data_path("lar12004_sample"))
+    real = DistributedVehicle.lumped
+    seen = []
+
+    def counted(self, n=200, *, counts=None):
+        v = real(self, n, counts=counts)
+        if self is dv:
+            seen.append(v.n_stations)
+        return v
+
+    monkeypatch.setattr(DistributedVehicle, "lumped", counted)
+    for solve in (lvlib.divergence, lvlib.flight_stability):
+        seen.clear()
+        r = solve(dv)
+        assert len(seen) == len(set(seen)), (solve.__name__, seen)
+        assert max(seen) <= r.error_estimate["n_stations"], (solve.__name__, seen)
