@@ -326,6 +326,23 @@ MARGIN_REFINE_ACCEPT = 1e-3
 MARGIN_REFINE_STEPS = 2
 MARGIN_REFINE_TOL = 1e-10
 
+#: SuperLU's panel (the columns its symbolic and numeric factorisation take
+#: together) from LU_PANEL_MIN rows: one column.  These pencils have about
+#: seven nonzeros per column of L + U, so a panel saves no BLAS work and its
+#: bookkeeping is what costs: the LU of the divergence pencil at p = 96,876
+#: takes 0.15 s against 0.23 s with SuperLU's default panel (COLAMD), and at
+#: 1923 stations 2.1 against 3.6 ms (benchmarks/README.md); below about 300
+#: stations the two are equal.  LU_PANEL_MIN is 5 MARGIN_GMRES_MIN rows (the
+#: divergence pencil of 1000 stations), above the golden outputs' meshes,
+#: which keep SuperLU's defaults and their arithmetic.
+LU_PANEL_SIZE = 1
+LU_PANEL_MIN = 5 * MARGIN_GMRES_MIN
+#: From this many stations the divergence pencil's LU is SuperLU's with the
+#: unknowns in station order (:func:`_station_columns`: COLAMD's order,
+#: without COLAMD's 0.06 s at p = 96,876); ``math.inf``: COLAMD at every
+#: size (benchmarks, tests).
+LU_STATION_ORDER_MIN = MARGIN_GMRES_MIN
+
 
 @dataclass(frozen=True)
 class FlightStability:
@@ -805,11 +822,15 @@ class _Equilibrated:
 
     Without a shift the scalings are those of |A| + |B| and S is A; with one
     (the flight q: :func:`_divergence_pencil`), those of |A| + shift |B|, the
-    matrix factored.
+    matrix factored.  ``columns``: the order of the unknowns SuperLU factors
+    S in (:func:`_station_columns`); None: COLAMD's (:func:`_lu`).
     """
 
-    def __init__(self, A, B, shift: float = 0.0) -> None:
+    def __init__(
+        self, A, B, shift: float = 0.0, columns: np.ndarray | None = None
+    ) -> None:
         self.shift = float(shift)
+        self.columns = columns
         self._pos = None
         if self.shift == 0:
             self.r, self.c = _scalings(abs(A) + abs(B))
@@ -851,7 +872,10 @@ class _Equilibrated:
     @property
     def lu(self):
         if self._lu is None:
-            self._lu = _lu(self.S)
+            if self.columns is None:
+                self._lu = _lu(self.S)
+            else:
+                self._lu = _lu(self.S, columns=self.columns)
         return self._lu
 
 
@@ -861,34 +885,116 @@ def _divergence_pencil(beam: SparseBeam, N0, N1, q: float | None) -> _Equilibrat
     and 0 < q, its LU is that of N(q), so that the flexible margin at q is a
     rank-2 change of it (:func:`_margin_gmres`) and the roots come from the
     shift-inverted operator (:func:`condensed`).  When N(q) is singular (q is
-    a root), the pencil is not shifted."""
+    a root), the pencil is not shifted.  From :data:`LU_STATION_ORDER_MIN`
+    stations either LU is SuperLU's with the unknowns in station order
+    (:func:`_station_columns`, COLAMD's order without COLAMD)."""
+    columns = None
+    if beam.p >= LU_STATION_ORDER_MIN and N0.shape[0] in (5 * beam.p, 6 * beam.p):
+        # the layout's n: p loads G, [p couples c], 4p - 2 beam unknowns, 2
+        columns = _station_columns(beam, N0.shape[0] == 6 * beam.p)
     if (
         q is not None
         and q > 0
         and beam.p >= MARGIN_GMRES_MIN
         and not dense_path(beam.p)
     ):
-        pencil = _Equilibrated(N0, N1, shift=q)
+        pencil = _Equilibrated(N0, N1, shift=q, columns=columns)
         try:
             _ = pencil.lu
         except np.linalg.LinAlgError:
             pass
         else:
             return pencil
-    return _Equilibrated(N0, N1)
+    return _Equilibrated(N0, N1, columns=columns)
 
 
-def _lu(A, order: _Order | None = None):
+def _lu(A, order: _Order | None = None, columns: np.ndarray | None = None):
     """The LU of the equilibrated A: banded (:class:`_BandedLU`) in the
-    station order ``order``, or SuperLU (COLAMD) without one."""
+    station order ``order``; else SuperLU's, of A with its unknowns in the
+    order ``columns`` (:func:`_station_columns`, :class:`_PermutedLU`) or,
+    without one, in COLAMD's.  From :data:`LU_PANEL_MIN` rows SuperLU takes
+    a panel of :data:`LU_PANEL_SIZE` columns."""
     if order is not None:
         return _BandedLU(A, order)
+    opts = {"panel_size": LU_PANEL_SIZE} if A.shape[0] >= LU_PANEL_MIN else {}
     with warnings.catch_warnings():
         warnings.simplefilter("error", scipy.sparse.linalg.MatrixRankWarning)
         try:
-            return scipy.sparse.linalg.splu(A, permc_spec="COLAMD")
+            if columns is not None:
+                return _PermutedLU(A, columns, opts)
+            return scipy.sparse.linalg.splu(A, permc_spec="COLAMD", **opts)
         except (RuntimeError, scipy.sparse.linalg.MatrixRankWarning):
             raise np.linalg.LinAlgError("singular") from None
+
+
+def _station_columns(beam: SparseBeam, couples: bool) -> np.ndarray:
+    """The unknowns of the trim pencil (:class:`_Layout`) station by station
+    from the nose to the tail, the closure unknowns last: ``columns[j]`` is
+    the unknown in column j.  At station k: G_k, V_k, M_k, z'_k, z_k, [c_k]
+    (the nose station has no segment: no V, M).
+
+    Without couples this is the order COLAMD finds for these pencils
+    (checked at p = 96,876: the same but for the six unknowns at stations 0
+    and 1; SuperLU's factor in it has 3,496,484 nonzeros against 3,496,483),
+    computed in O(p) arithmetic where COLAMD takes 0.06 s of the 0.27 s LU.
+    The couple goes last at its station: placed after G_k (where COLAMD puts
+    no couple: it orders them all first), the shifted pencil's q_div of RAM
+    III x 640 with shear and couple was 9e-9 from the refined solve's, last
+    within 5e-12 (as COLAMD's) in every case tried (shear, couple, drag and
+    crossflow on and off, q/q_div 0.3 to 1.5; benchmarks/README.md).
+    """
+    p = beam.p
+    lay = _Layout(beam, couples)
+    per = 6 if couples else 5  # unknowns at a station with a segment
+    last = per - 2  # at the nose station (no V, M)
+    st, k = np.arange(p), np.arange(p - 1)
+    # the position of station s's j-th unknown: the nose's first, then p - 2
+    # down to 0, ``per`` each (j counts G, V, M, z', z, [c])
+    nose = p - 1
+
+    def at(s, j):
+        return np.where(s == nose, j - 2 * (j > 2), last + (nose - 1 - s) * per + j)
+
+    cols = np.empty(lay.n, dtype=np.int64)
+    b0 = lay.beam
+    cols[at(st, 0)] = st
+    cols[at(k, 1)] = b0 + beam.V(k)
+    cols[at(k, 2)] = b0 + beam.Mo(k)
+    cols[at(st, 3)] = b0 + beam.slope(st)
+    cols[at(st, 4)] = b0 + beam.deflection(st)
+    if couples:
+        cols[at(st, 5)] = p + st
+    cols[lay.n - 2 :] = lay.n - 2, lay.n - 1
+    return cols
+
+
+class _PermutedLU:
+    """SuperLU's LU of A with its columns in a given order (``columns[j]``,
+    the unknown in column j), factored in that order (no COLAMD), with the
+    ``solve`` of SuperLU's factor object: vectors and (n, k) blocks."""
+
+    def __init__(self, A, columns: np.ndarray, opts: dict) -> None:
+        A = _canonical(A)
+        ptr = A.indptr
+        counts = np.diff(ptr)[columns]
+        new = np.zeros(columns.size + 1, dtype=ptr.dtype)
+        np.cumsum(counts, out=new[1:])
+        take = np.arange(A.nnz, dtype=ptr.dtype)
+        take += np.repeat(ptr[columns] - new[:-1], counts)
+        Ap = scipy.sparse.csc_array((A.data[take], A.indices[take], new), shape=A.shape)
+        self._lu = scipy.sparse.linalg.splu(Ap, permc_spec="NATURAL", **opts)
+        self.columns = columns
+        self.shape = A.shape
+
+    def solve_in_order(self, b: np.ndarray) -> np.ndarray:
+        """The solution of A x = b in the factor's order, x[columns]."""
+        return self._lu.solve(b)
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        y = self._lu.solve(b)
+        x = np.empty_like(y)
+        x[self.columns] = y
+        return x
 
 
 class _Order:
@@ -1075,16 +1181,24 @@ def condensed(
     Br = B[rows]
     n = A.shape[0]
     lu = pencil.lu
+    solve = lu.solve
+    if isinstance(lu, _PermutedLU):  # B_R's columns in the factor's order
+        at = np.empty(n, dtype=Br.indices.dtype)
+        at[lu.columns] = np.arange(n, dtype=at.dtype)
+        Br = scipy.sparse.csr_array(
+            (Br.data, at[Br.indices], Br.indptr), shape=Br.shape
+        )
+        solve = lu.solve_in_order
 
     def matrix():
         E = np.zeros((n, r))
         E[rows, np.arange(r)] = 1.0
-        return -(Br @ lu.solve(E))
+        return -(Br @ solve(E))
 
     def matvec(y):
         u = np.zeros(n)
         u[rows] = y
-        return -(Br @ lu.solve(u))
+        return -(Br @ solve(u))
 
     if pencil.shift == 0:
         return Condensed(r, matrix=matrix, matvec=matvec, **says)
@@ -1777,10 +1891,14 @@ def _margin_gmres(
         # to 8e-10 from the direct solve's at p = 96,876 before the first
         # step, 1e-12 to 2e-11 after it; with the couple at p = 1985, 8e-7
         # before); the corrections need only a few digits.  Accepted when a
-        # step moves the margin by at most MARGIN_REFINE_TOL.
+        # step moves the margin by at most MARGIN_REFINE_TOL.  The residual
+        # is of A_s + sigma B_s as two products, not of S, their sum rounded
+        # entry by entry: refined against S, the margin settled 1.05e-10 from
+        # the direct solve's (RAM III x 640 with every term, q = q_div / 2),
+        # against the two products within 2e-11 of it.
         x_sm = margin(y)
         for _ in range(MARGIN_REFINE_STEPS):
-            r1 = f - S @ y
+            r1 = f - (A @ y + sigma * (B @ y) if sigma else S @ y)
             r1[:nl] -= E(y)
             if not r1.any():
                 return float(x_sm)

@@ -49,7 +49,11 @@ def _results(v, monkeypatch, banded: bool):
     with monkeypatch.context() as m:
         if banded:
             order = flight._Order(SparseBeam(v), couples=True)
-            m.setattr(flight, "_lu", lambda A, o=None: flight._BandedLU(A, order))
+            m.setattr(
+                flight,
+                "_lu",
+                lambda A, o=None, columns=None: flight._BandedLU(A, order),
+            )
         else:
             m.setattr(flight, "BANDED_MIN", np.inf)
         r = lvlib.flight_stability(v, thrust=2e5, body_moment=True)
