@@ -10,15 +10,17 @@ With ``--large``: RAM III refined to p = 96,876 stations, with a thrust of
 2e5 N: powered-flight q_div and flexible margin (and all of
 ``flight_stability``) against the classical ``lvlib.assess`` of the same
 vehicle, side by side over the rounds, and the process's peak memory (target:
-within 5 times the classical, under 1 GB).  q_div + margin runs four
+within 5 times the classical, under 1 GB).  q_div + margin runs five
 times per round: as lvlib does it (the divergence pencil factored at the
 flight q, ``flight._divergence_pencil``, its roots shift-inverted and the
-margin a rank-2 change of its LU, ``flight._margin_gmres``), with the pencil
-factored at 0 (the margin by GMRES preconditioned with that LU: the code
-before), with the margin's own direct solve (LAPACK's banded LU beyond
-``flight.BANDED_MIN`` stations), and that with SuperLU for every system
-(``flight.BANDED_MIN = inf``, the switch kept for this comparison); the four
-margins are printed.
+margin a rank-2 change of its LU, ``flight._margin_gmres``); the same with
+SuperLU's COLAMD ordering and default panel (``flight.LU_PANEL_MIN`` and
+``flight.LU_STATION_ORDER_MIN`` set to inf: the code before 2026-12-24
+10:00 UTC); with the pencil factored at 0 (the margin by GMRES
+preconditioned with that LU: the code before 07:00 UTC); with the margin's
+own direct solve (LAPACK's banded LU beyond ``flight.BANDED_MIN``
+stations); and that with SuperLU for every system (``flight.BANDED_MIN =
+inf``, the switch kept for this comparison).  The five margins are printed.
 
     .venv/bin/python benchmarks/flight.py [--rounds 3] [--large]
 
@@ -85,10 +87,11 @@ def large(rounds: int) -> None:
     v = refine_stations(lvlib.load_vehicle(lvlib.data_path("ram3")), 3125)
     q = v.dynamic_pressure
     banded_min = flight.BANDED_MIN
+    superlu = flight.LU_PANEL_MIN, flight.LU_STATION_ORDER_MIN
 
     splits = {}
 
-    def pencil_only(name, shared, lu_min=banded_min, shift=True):
+    def pencil_only(name, shared, lu_min=banded_min, shift=True, lu=superlu):
         # what the target counts: q_div and the flexible margin with the terms,
         # as flight_stability does them (shared: the margin from the divergence
         # pencil's LU, at the flight q with ``shift`` (a rank-2 change), else
@@ -96,6 +99,7 @@ def large(rounds: int) -> None:
         # perf_counter splits
         def run():
             flight.BANDED_MIN = lu_min
+            flight.LU_PANEL_MIN, flight.LU_STATION_ORDER_MIN = lu
             try:
                 at = [time.perf_counter()]
                 beam = SparseBeam(v)
@@ -122,6 +126,7 @@ def large(rounds: int) -> None:
                 )
             finally:
                 flight.BANDED_MIN = banded_min
+                flight.LU_PANEL_MIN, flight.LU_STATION_ORDER_MIN = superlu
 
         return run
 
@@ -129,6 +134,10 @@ def large(rounds: int) -> None:
     cases = (
         ("classical assess", lambda: lvlib.assess(v)),
         ("flight q_div + margin", pencil_only("LU at q", True)),
+        (
+            "  COLAMD, default panel",
+            pencil_only("COLAMD", True, lu=(math.inf, math.inf)),
+        ),
         ("  LU at 0, GMRES margin", pencil_only("LU at 0", True, shift=False)),
         ("  direct margin (banded)", pencil_only("banded", False, shift=False)),
         (
@@ -154,15 +163,18 @@ def large(rounds: int) -> None:
             f"{m[3]:.3f}, margin {m[4]:.3f}"
         )
     c = med["classical assess"]
-    m = out[:4]
+    m = out[:5]
     print(
-        f"flexible margin: {m[0]!r} (LU at q, rank 2), {m[1]!r} (LU at 0, GMRES), "
-        f"{m[2]!r} (banded), {m[3]!r} (SuperLU): {abs(m[0] / m[2] - 1):.1e}, "
-        f"{abs(m[1] / m[2] - 1):.1e}, {abs(m[3] / m[2] - 1):.1e} from the banded"
+        f"flexible margin: {m[0]!r} (LU at q, rank 2), {m[1]!r} (the same, COLAMD "
+        f"and SuperLU's default panel), {m[2]!r} (LU at 0, GMRES), {m[3]!r} "
+        f"(banded), {m[4]!r} (SuperLU): "
+        + ", ".join(f"{abs(x / m[3] - 1):.1e}" for x in (m[0], m[1], m[2], m[4]))
+        + " from the banded"
     )
     print(
         f"p = {v.n_stations}, {rounds} rounds, ratios of medians: q_div + margin "
-        f"/ classical {med['flight q_div + margin'] / c:.1f} (LU at 0 "
+        f"/ classical {med['flight q_div + margin'] / c:.1f} (COLAMD, default "
+        f"panel {med['  COLAMD, default panel'] / c:.1f}, LU at 0 "
         f"{med['  LU at 0, GMRES margin'] / c:.1f}, direct margin "
         f"{med['  direct margin (banded)'] / c:.1f}, SuperLU only "
         f"{med['  direct, SuperLU only'] / c:.1f}), everything / classical "
