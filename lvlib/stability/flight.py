@@ -939,9 +939,13 @@ def _station_columns(beam: SparseBeam, couples: bool) -> np.ndarray:
     computed in O(p) arithmetic where COLAMD takes 0.06 s of the 0.27 s LU.
     The couple goes last at its station: placed after G_k (where COLAMD puts
     no couple: it orders them all first), the shifted pencil's q_div of RAM
-    III x 640 with shear and couple was 9e-9 from the refined solve's, last
-    within 5e-12 (as COLAMD's) in every case tried (shear, couple, drag and
-    crossflow on and off, q/q_div 0.3 to 1.5; benchmarks/README.md).
+    III x 640 with shear and couple was 9e-9 from that of a refined solve;
+    last, within 5e-12 of it, as COLAMD's, with shear, couple, drag (0.01 m x
+    C_N_alpha S) and crossflow each on and off, at q/q_div 0.3 to 1.5.  With
+    the drag of tests/strategies.py's ``refined_ram3_with_drag`` at that size
+    no unrefined factor holds 1e-10 (COLAMD's 2e-11 to 1.8e-10 off, this
+    order's 1.6e-11 to 3.8e-10: the drag's round-off; benchmarks/README.md,
+    tests/unit/test_station_order.py).
     """
     p = beam.p
     lay = _Layout(beam, couples)
