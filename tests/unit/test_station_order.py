@@ -89,12 +89,12 @@ CASES = [
 ]
 
 
+@pytest.mark.parametrize("q", [0.0, 0.5 * 7.4e5])  # 0: not shifted; q_div / 2
 @pytest.mark.parametrize("factor, shear, couple, drag", CASES)
-def test_station_ordered_lu_agrees_with_refined_colamd(factor, shear, couple, drag):
+def test_station_ordered_lu_agrees_with_refined_colamd(factor, shear, couple, drag, q):
     v, beam, t = _case(factor, shear, couple, drag)
     assert beam.p >= flight.LU_STATION_ORDER_MIN
     N0, N1 = flight._pencil_parts(beam, t)
-    q = 0.5 * 7.4e5  # about half of q_div in every case
     pencil = flight._divergence_pencil(beam, N0, N1, q)
     assert pencil.shift == q
     assert isinstance(pencil.lu, flight._PermutedLU)
