@@ -20,6 +20,7 @@ __all__ = [
     "ARNOLDI_SHIFT_MAXITER",
     "ARNOLDI_SHIFT_PROBE",
     "GMRES_ACCEPT",
+    "GMRES_PASSES",
     "GMRES_RTOL",
     "NEUTRAL_TOL",
     "RCOND_MIN",
@@ -74,6 +75,9 @@ RCOND_MIN = 1e-10
 #: the largest true relative residual accepted from it.
 GMRES_RTOL = 1e-13
 GMRES_ACCEPT = 1e3 * GMRES_RTOL
+#: ... in at most this many GMRES passes, each restarted from the last one's
+#: solution (the classical matrix-free margin).
+GMRES_PASSES = 3
 #: Arnoldi (ARPACK) eigenvalues of largest magnitude: this many first, doubled
 #: until the wanted one is among them or the rest cannot matter, at most
 #: ARNOLDI_K_MAX.

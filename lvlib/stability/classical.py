@@ -51,6 +51,7 @@ import scipy.sparse.linalg
 
 from .._numerics import (
     GMRES_ACCEPT,
+    GMRES_PASSES,
     GMRES_RTOL,
     NEUTRAL_TOL,
     RCOND_MIN,
@@ -563,10 +564,23 @@ class ClassicalTrim:
 
         n = S.size
         op = scipy.sparse.linalg.LinearOperator((n, n), matvec, dtype=float)
-        g, _ = scipy.sparse.linalg.gmres(
-            op, -cS, rtol=GMRES_RTOL, atol=0.0, restart=min(n, 200), maxiter=20
-        )
-        res = np.linalg.norm(matvec(g) + cS) / np.linalg.norm(cS)
+        g = None
+        for _ in range(GMRES_PASSES):
+            # restarted from the last pass's solution: a pass can stall short
+            # of GMRES_ACCEPT (1.1e-10 at q/q_div = 0.5 on a 301-station
+            # lifting vehicle, refused as singular), the next reaches it (5.6e-11)
+            g, _ = scipy.sparse.linalg.gmres(
+                op,
+                -cS,
+                x0=g,
+                rtol=GMRES_RTOL,
+                atol=0.0,
+                restart=min(n, 200),
+                maxiter=20,
+            )
+            res = np.linalg.norm(matvec(g) + cS) / np.linalg.norm(cS)
+            if res <= GMRES_ACCEPT:
+                break
         # || q C G ||_inf estimated by its action on the ones (exact for a
         # nonnegative C G; the round-off warning's size, not a bound)
         ones = np.ones(n)

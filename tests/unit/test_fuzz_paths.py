@@ -17,7 +17,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 from strategies import (
     distributed_tables,
@@ -244,6 +244,9 @@ def _margins(v, f):
 
 @fuzz(6)
 @given(seed=st.integers(0, 2**32 - 1), p=st.integers(301, 520), f=st.floats(0, 0.9))
+# found by a local run: one GMRES pass stalled at a residual of 1.1e-10 and the
+# margin was refused as 'singular' at q/q_div = 0.5 (now a second pass, 5.6e-11)
+@example(seed=473, p=301, f=0.5)
 def test_matrix_free_margin_agrees_with_the_dense_one(seed, p, f):
     """More than 300 lifting stations take GMRES (matrix-free); the dense
     cross-check forms and solves the full p x p system (I - q Pi^T C rho) F =
