@@ -401,10 +401,10 @@ class FlightStability:
         Where the critical value is None: the magnitude [N] up to which every
         root of its pencil was examined, so that "none" means "no divergence
         at q for any thrust (or tail force) up to this": roots beyond it are
-        those whose eigenvalue is below 1e-12 of the largest (at infinity to
-        double precision), or were not computed (then an AccuracyWarning
-        says so); inf when the pencil does not depend on the thrust at all.
-        None without q.
+        those whose eigenvalue is at or below ZERO_TOL = 1e-10 of the largest
+        (:data:`lvlib._numerics.ZERO_TOL`: at infinity to the search), or
+        were not computed (then an AccuracyWarning says so); inf when the
+        pencil does not depend on the thrust at all.  None without q.
     thrust_N : float
         Thrust used [N].
     terms : dict
@@ -487,7 +487,8 @@ class _Layout:
         # the centreline slope (the angle of attack's): z', and the shear strain
         self.angle = beam.centreline(self.beam)
         # weakly: the layout is cached for the beam (_LAYOUTS), which a strong
-        # reference from its value would keep alive for ever
+        # reference from its value would keep alive for ever (the beam's
+        # lru-cached relations keep at most the last four beams alive)
         self._beam = weakref.ref(beam)
         self._places: dict[str, tuple[np.ndarray, np.ndarray]] | None = None
         self._patterns: dict[tuple[str, ...], tuple] = {}
@@ -1138,7 +1139,9 @@ def _reshifted_roots(
       searches take LAPACK's every eigenvalue: the same roots, and the
       shifted bound is min(|t - shift|_min / ZERO_TOL - shift, limit), the
       limit too unless a root lies within ZERO_TOL ``limit`` of the shift; a
-      shifted search that reports less than ``limit`` is not taken.
+      shifted search that reports less than ``limit``, or that saw a real
+      root within ZERO_TOL ``limit`` of 0 (where the unshifted bound is below
+      the limit), is not taken.
     * Beyond :data:`~lvlib.stability.roots.DENSE_MAX` rows ARPACK's
       shifted search chooses among the roots within its radius R about the
       shift, every root with |t| <= R - shift, and reports that as its
@@ -1169,12 +1172,17 @@ def _reshifted_roots(
         return select(t)
 
     root = _roots(A, B, chosen, limit, False, pencil=pencil)
+    # a real root within ZERO_TOL limit of 0 (q within about 1e-10 of the
+    # q_div at zero axial load): the unshifted bound is below the limit
+    # there, so the unshifted search answers (review finding: below 100 rows
+    # the shifted search had reported the limit, 4.7e6 N against 2.2e5 N for
+    # RAM III at 3e-12 above that q_div)
+    nearest = min((float(t.min()) for t in given if t.size), default=math.inf)
+    if not nearest >= ZERO_TOL * limit:
+        return None
     if dense:
         return root if root.searched == limit else None
     if root.value is None:
-        return None
-    nearest = min((float(t.min()) for t in given if t.size), default=math.inf)
-    if not nearest >= ZERO_TOL * limit:
         return None
     return Root(root.value, limit)
 

@@ -396,3 +396,39 @@ def test_a_reshifted_search_that_finds_no_root_is_not_taken(factor):
             assert new.value is None
         else:
             assert new.value == pytest.approx(old.value, rel=1e-12)
+
+
+@pytest.mark.parametrize("eps", [-3e-12, 0.0, 3e-12, -1e-6])
+def test_critical_loads_near_the_zero_thrust_divergence(monkeypatch, eps):
+    """RAM III (p = 32, thrust 2e5 N, drag and crossflow) at q within 3e-12
+    of its q_div at zero thrust: the critical thrust and tail force are
+    roots within ZERO_TOL x the limit of 0, where the unshifted search's
+    searched bound is |t|_min / ZERO_TOL, below the limit.  The shifted
+    search on N(q)'s LU had reported the limit there (4.7e6 against 2.2e5 N,
+    review finding); it now leaves such a case to the unshifted search, so
+    the four results are the unshifted search's (with its own LU) exactly,
+    and at 1e-6 below, where the shifted answer is taken, to 1e-8."""
+    ram = lvlib.load_vehicle(lvlib.data_path("ram3"))
+    terms = dict(drag=True, crossflow=True, speed=600.0)
+    q0 = lvlib.flight_stability(ram, q=1.0, thrust=0.0, **terms).q_div_Pa
+    fields = (
+        "critical_thrust_N",
+        "critical_thrust_searched_N",
+        "critical_tail_axial_force_N",
+        "critical_tail_axial_force_searched_N",
+    )
+
+    def run():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            r = lvlib.flight_stability(ram, q=q0 * (1 + eps), thrust=2e5, **terms)
+        return [getattr(r, f) for f in fields]
+
+    got = run()
+    monkeypatch.setattr(flight, "_reshifted_roots", lambda *a, **k: None)
+    want = run()
+    for f, a, b in zip(fields, got, want, strict=True):
+        if b is None:
+            assert a is None, f
+        else:
+            assert a == pytest.approx(b, rel=1e-8 if eps == -1e-6 else 0.0), f
