@@ -21,11 +21,12 @@ With every powered-flight term off the two are the same matrix up to a
 similarity (tested to 1e-9 at p = 32 to 8,000); the closed form is used there
 because it costs a tenth as much (``docs/architecture.md``).  This module
 takes either and finds the root: up to :data:`DENSE_MAX` rows from LAPACK's
-eigenvalues of the formed matrix, beyond from ARPACK, asking for more
-eigenvalues of largest magnitude until the wanted root is among them or the
-rest cannot matter.  Which eigenvalue counts as real and which as zero is
-decided once, by :data:`lvlib._numerics.REAL_TOL` and
-:data:`lvlib._numerics.ZERO_TOL`.
+eigenvalues of the formed matrix (from :data:`ARNOLDI_FIRST` rows only when
+ARPACK's eigenvalues of largest magnitude, asked first, hold no wanted root),
+beyond from ARPACK, asking for more eigenvalues of largest magnitude until
+the wanted root is among them or the rest cannot matter.  Which eigenvalue
+counts as real and which as zero is decided once, by
+:data:`lvlib._numerics.REAL_TOL` and :data:`lvlib._numerics.ZERO_TOL`.
 """
 
 from __future__ import annotations
@@ -104,7 +105,8 @@ class Condensed:
     matrix : callable or None
         Returns the formed r x r matrix (used when :func:`dense_path` holds).
     matvec : callable or None
-        y -> the operator applied to y (used otherwise).
+        y -> the operator applied to y (ARPACK's: beyond :func:`dense_path`,
+        and first from :data:`ARNOLDI_FIRST` rows).
     what : str
         What the operator is, for a warning (e.g. "the divergence operator of
         ram3").
