@@ -166,17 +166,19 @@ def _unshifted(monkeypatch):
     )
 
 
-def _shift_used(monkeypatch):
-    """Record the shift of every divergence pencil flight_stability makes."""
+def _shifts(monkeypatch, maker: str = "_divergence_pencil"):
+    """Record the shift of every divergence pencil flight_stability makes
+    with ``flight.<maker>``: ``_divergence_pencil`` (from MARGIN_GMRES_MIN
+    stations), or ``_flight_pencil`` (every size: below, its own rule)."""
     shifts = []
-    make = flight._divergence_pencil
+    make = getattr(flight, maker)
 
     def spy(*a):
         pencil = make(*a)
         shifts.append(pencil.shift)
         return pencil
 
-    monkeypatch.setattr(flight, "_divergence_pencil", spy)
+    monkeypatch.setattr(flight, maker, spy)
     return shifts
 
 
@@ -201,7 +203,7 @@ def test_shifted_pencil_agrees_with_the_unshifted_and_the_direct_margin(
         m.setattr(flight, "_margin_gmres", lambda *a, **k: None)
         direct = lvlib.flight_stability(v, q=q, **terms)
     with monkeypatch.context() as m:
-        shifts = _shift_used(m)
+        shifts = _shifts(m)
         new = lvlib.flight_stability(v, q=q, **terms)
     assert shifts == [q]
     assert new.q_div_Pa == pytest.approx(old.q_div_Pa, rel=1e-10)
@@ -239,28 +241,13 @@ def test_the_rank2_margin_falls_back_to_the_direct_solve(monkeypatch):
     assert new.static_margin_flexible_m == direct.static_margin_flexible_m
 
 
-def _flight_shifts(monkeypatch):
-    """Record the shift of every divergence pencil flight_stability makes
-    below MARGIN_GMRES_MIN stations (``flight._flight_pencil``)."""
-    shifts = []
-    make = flight._flight_pencil
-
-    def spy(*a):
-        pencil = make(*a)
-        shifts.append(pencil.shift)
-        return pencil
-
-    monkeypatch.setattr(flight, "_flight_pencil", spy)
-    return shifts
-
-
 def test_small_vehicles_are_shifted_where_the_search_costs_the_same(monkeypatch):
     """Below MARGIN_GMRES_MIN stations (the golden outputs' sizes) the pencil
     is factored at the flight q when its condensed operator has fewer rows
     than ARNOLDI_FIRST or more than DENSE_MAX (LAPACK's or ARPACK's
     eigenvalues either way), at 0 in between (where the unshifted search asks
     ARPACK first) and without a flight q."""
-    shifts = _flight_shifts(monkeypatch)
+    shifts = _shifts(monkeypatch, "_flight_pencil")
     few = refined_ram3_with_drag(1, couple=False)  # 32 rows
     between = refined_ram3_with_drag(4, couple=True)  # 177 rows
     many = refined_ram3_with_drag(16, couple=True)  # 693 rows
@@ -300,7 +287,7 @@ def test_small_shifted_pencils_agree_with_the_unshifted(
         return root
 
     with monkeypatch.context() as m:
-        shifts = _flight_shifts(m)
+        shifts = _shifts(m, "_flight_pencil")
         m.setattr(flight, "_reshifted_roots", spy)
         new = lvlib.flight_stability(v, **terms)
     assert shifts == [v.dynamic_pressure]
