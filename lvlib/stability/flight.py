@@ -270,7 +270,7 @@ from ..model.vehicle import check_flight_scales, crossflow_factor
 from ..structure.beam import SparseBeam
 from .classical import LENGTH_FRACTION, NO_TAIL_PANEL, ClassicalTrim
 from .roots import (
-    ARNOLDI_FIRST,
+    ARNOLDI_SHIFT_FIRST,
     DENSE_MAX,
     DIVERGENCE_BEYOND,
     Condensed,
@@ -278,6 +278,7 @@ from .roots import (
     below,
     dense_path,
     find_root,
+    shifted_probe,
     smallest_positive,
 )
 
@@ -1032,21 +1033,21 @@ def _flight_pencil(beam: SparseBeam, N0, N1, q: float | None) -> _Equilibrated:
     :data:`MARGIN_GMRES_MIN` stations :func:`_divergence_pencil`'s; below,
     factored at the flight q > 0 too (its LU that of N(q), which makes the
     flexible margin a rank-2 change of it, :func:`_flexible_margin`, instead
-    of an LU of its own) where the shifted search of q_div costs no more than
-    the unshifted one: when the condensed operator has fewer than
-    :data:`~lvlib.stability.roots.ARNOLDI_FIRST` rows (LAPACK's eigenvalues of
-    either operator) or more than :data:`~lvlib.stability.roots.DENSE_MAX`
-    (ARPACK's, whose shifted probe asks for 4 eigenvalues instead of 8).  In
-    between, the unshifted search asks ARPACK first and the shifted one would
-    take LAPACK's O(r^3): the pencil is factored at 0, as it is when N(q) is
-    singular.  q_div's ``searched`` bound, which a shifted search reports
-    differently (:func:`lvlib.stability.roots.find_root`), is not a result."""
+    of an LU of its own, and serves the critical loads' pencils,
+    :func:`_reshifted_roots`), where the shifted search of q_div costs no
+    more than the unshifted one: below
+    :data:`~lvlib.stability.roots.ARNOLDI_SHIFT_FIRST` rows of the condensed
+    operator both take LAPACK's eigenvalues; from it the shifted search asks
+    ARPACK's probe of 4 eigenvalues first
+    (:func:`~lvlib.stability.roots.shifted_probe`), which costs less than
+    the unshifted search's LAPACK below
+    :data:`~lvlib.stability.roots.ARNOLDI_FIRST` rows and its 8 ARPACK
+    eigenvalues from it.
+    When N(q) is singular (q is a root) the pencil is factored at 0.
+    q_div's ``searched`` bound, which a shifted search reports differently
+    (:func:`lvlib.stability.roots.find_root`), is not a result."""
     if beam.p >= MARGIN_GMRES_MIN or q is None or not q > 0:
         return _divergence_pencil(beam, N0, N1, q)
-    N1 = _canonical(N1)
-    r = np.unique(N1.indices[N1.data != 0]).size  # the condensed operator's rows
-    if ARNOLDI_FIRST <= r <= DENSE_MAX:
-        return _Equilibrated(N0, N1)
     pencil = _Equilibrated(N0, N1, shift=q)
     try:
         _ = pencil.lu
@@ -1135,33 +1136,32 @@ def _reshifted_roots(
     unless a root lies within ZERO_TOL ``limit`` of 0 (the pencil at t = 0
     singular to 1e-10).
 
-    * Below :data:`~lvlib.stability.roots.ARNOLDI_FIRST` rows both
+    * Below :data:`~lvlib.stability.roots.ARNOLDI_SHIFT_FIRST` rows both
       searches take LAPACK's every eigenvalue: the same roots, and the
       shifted bound is min(|t - shift|_min / ZERO_TOL - shift, limit), the
       limit too unless a root lies within ZERO_TOL ``limit`` of the shift; a
       shifted search that reports less than ``limit``, or that saw a real
       root within ZERO_TOL ``limit`` of 0 (where the unshifted bound is below
       the limit), is not taken.
-    * Beyond :data:`~lvlib.stability.roots.DENSE_MAX` rows ARPACK's
-      shifted search chooses among the roots within its radius R about the
-      shift, every root with |t| <= R - shift, and reports that as its
-      bound.  Where it finds the root, every root of smaller |t| is among
-      those, the real one nearest 0 too: the root is the unshifted
-      search's, and so is the bound, the limit, when no real root it was
-      given lies within ZERO_TOL ``limit`` of 0 (the one case it cannot
-      exclude: a complex root there).  Where it finds none its bound means
-      something else (how far about the shift it looked), and the unshifted
-      search answers.
-    * In between, the unshifted search asks ARPACK first and the shifted
-      one would take LAPACK's O(r^3): not taken.
+    * From it, ARPACK's shifted search (up to
+      :data:`~lvlib.stability.roots.DENSE_MAX` rows its probe alone,
+      :func:`~lvlib.stability.roots.shifted_probe`) chooses among the roots
+      within its radius R about the shift, every root with |t| <= R - shift,
+      and reports that as its bound.  Where it finds the root, every root of
+      smaller |t| is among those, the real one nearest 0 too: the root is
+      the unshifted search's (LAPACK's or ARPACK's, whose bound both come
+      from the largest |mu|), and so is the bound, the limit, when no real
+      root it was given lies within ZERO_TOL ``limit`` of 0 (the one case it
+      cannot exclude: a complex root there).  Where it finds none its bound
+      means something else (how far about the shift it looked), and the
+      unshifted search answers.
     """
     if flight is None or flight.shift == 0:
         return None
     Bc = _canonical(B)
     r = np.unique(Bc.indices[Bc.data != 0]).size
     dense = dense_path(r)
-    if dense and r >= ARNOLDI_FIRST:
-        return None
+    probe = dense and r >= ARNOLDI_SHIFT_FIRST
     pencil = _Reshifted(A, B, shift, flight, nl)
     if pencil.solver is None:
         return None
@@ -1171,7 +1171,13 @@ def _reshifted_roots(
         given.append(np.abs(t))
         return select(t)
 
-    root = _roots(A, B, chosen, limit, False, pencil=pencil)
+    if probe:
+        root = shifted_probe(condensed(A, B, pencil=pencil), chosen, limit)
+        if root is None:
+            return None
+        dense = False  # ARPACK's certified root, as beyond DENSE_MAX
+    else:
+        root = _roots(A, B, chosen, limit, False, pencil=pencil)
     # a real root within ZERO_TOL limit of 0 (q within about 1e-10 of the
     # q_div at zero axial load): the unshifted bound is below the limit
     # there, so the unshifted search answers (review finding: below 100 rows

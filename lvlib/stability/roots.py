@@ -56,6 +56,7 @@ from ..errors import AccuracyWarning
 
 __all__ = [
     "ARNOLDI_FIRST",
+    "ARNOLDI_SHIFT_FIRST",
     "DENSE_MAX",
     "DIVERGENCE_BEYOND",
     "Condensed",
@@ -64,6 +65,7 @@ __all__ = [
     "dense_path",
     "find_root",
     "real_nonzero",
+    "shifted_probe",
     "smallest_positive",
     "smallest_positive_roots",
 ]
@@ -83,6 +85,15 @@ DENSE_MAX = 300
 #: 90 for the classical closed form: benchmarks/README.md).  Where no
 #: wanted root is among them, LAPACK decides as it did below this size.
 ARNOLDI_FIRST = 100
+
+#: From this many rows up to DENSE_MAX, a shift-inverted operator asks
+#: ARPACK's probe first (:func:`shifted_probe`: 4 eigenvalues, a basis of 12),
+#: and LAPACK's every eigenvalue only when the probe does not certify the
+#: root: on the NASA deck's meshes the probe costs 0.35-0.4 ms from 30 to 100
+#: rows and LAPACK 0.38 ms at 59 rows, 1.6 ms at 98 (the roots nearest the
+#: shift are few and converge fast; the unshifted search's 8 eigenvalues of
+#: largest magnitude take more solves, hence its ARNOLDI_FIRST).
+ARNOLDI_SHIFT_FIRST = 60
 
 
 #: What an unsettled divergence search cannot exclude (:attr:`Condensed.beyond`).
@@ -364,11 +375,16 @@ def _find_shifted(
     ARNOLDI_K, doubled up to ARNOLDI_SHIFT_K_MAX, then the search starts
     over on ``op.unshifted()`` (without one, an AccuracyWarning as for an
     unsettled unshifted search); so does a call after the probe that has
-    not converged within ARNOLDI_SHIFT_MAXITER restarts.
+    not converged within ARNOLDI_SHIFT_MAXITER restarts.  Up to DENSE_MAX
+    rows LAPACK's every eigenvalue decides, from ARNOLDI_SHIFT_FIRST rows
+    only when the probe (:func:`shifted_probe`) has not certified the root.
     """
-    sigma = float(op.shift)
     r = op.size
     dense = dense_path(r)
+    if dense and r >= ARNOLDI_SHIFT_FIRST and op.matvec is not None:
+        found = shifted_probe(op, select, limit, stacklevel + 1)
+        if found is not None:
+            return found
     k = ARNOLDI_SHIFT_PROBE[0]
     while True:
         kk = r if dense else min(k, r - 2)
@@ -391,26 +407,9 @@ def _find_shifted(
         scale = float(mag.max(initial=0.0))
         if scale == 0:  # det(A + t B) does not vanish at any finite t
             return Root(None, limit)
-        zero = mag <= ZERO_TOL * scale  # roots taken as at infinity
-        rest = dense or bool(zero.any())  # every other root is as far
-        radius = 1.0 / (ZERO_TOL * scale) if rest else 1.0 / float(mag.min())
-        reach = radius - sigma
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = sigma + 1.0 / mu
-        inside = ~zero & is_real(t) & (np.abs(t) <= reach)
-        keep = np.flatnonzero(inside)
-        i = select(t[keep].real) if keep.size else None
-        if i is not None:
-            pick = int(keep[i])
-            found = np.abs(t[~zero])
-            found = found[found > 0]
-            rho = max(
-                float((1.0 / found).max(initial=0.0)), 1.0 / reach if reach > 0 else 0.0
-            )
-            norm = rho if op.norm is None else max(float(op.norm()), rho)
-            return _found_root(
-                op, float(t[pick].real), norm, min(reach, limit), stacklevel
-            )
+        found, reach, rest = _certified(op, mu, dense, select, limit, stacklevel + 1)
+        if found is not None:
+            return found
         if reach >= limit:
             return Root(None, limit)
         if rest or k >= ARNOLDI_SHIFT_K_MAX or kk >= r - 2:
@@ -421,6 +420,62 @@ def _find_shifted(
                 _warn_unsettled(op, kk, mag, searched, stacklevel)
             return Root(None, searched)
         k *= 2
+
+
+def shifted_probe(
+    op: Condensed, select, limit: float = math.inf, stacklevel: int = 3
+) -> Root | None:
+    """The wanted root of a shift-inverted operator (``op.shift`` = sigma)
+    from ARPACK's probe alone (ARNOLDI_SHIFT_PROBE: 4 eigenvalues of largest
+    |mu|, a basis of 12, at most 2 restarts), where they certify it; None
+    where they do not, or ARPACK has not converged.
+
+    Certified (:func:`_find_shifted`): every root within R = 1/min |mu| of
+    sigma was computed, so every root with |t| <= R - sigma, and the root is
+    the one ``select`` chooses among those; ``searched`` is min(R - sigma,
+    ``limit``).  A few solves instead of LAPACK's O(r^3) on the formed
+    operator (:func:`find_root` asks it first from ARNOLDI_SHIFT_FIRST rows,
+    as the unshifted search asks ARPACK first from ARNOLDI_FIRST).
+    """
+    r = op.size
+    if op.shift == 0 or op.matvec is None or r < 8:
+        return None
+    try:
+        mu = _arnoldi(op, min(ARNOLDI_SHIFT_PROBE[0], r - 2), *ARNOLDI_SHIFT_PROBE[1:])
+    except scipy.sparse.linalg.ArpackNoConvergence:
+        return None
+    if float(np.abs(mu).max(initial=0.0)) == 0:
+        return None
+    found, _, _ = _certified(op, mu, False, select, limit, stacklevel + 1)
+    return found
+
+
+def _certified(op: Condensed, mu, exhaustive: bool, select, limit: float, stacklevel):
+    """The root ``select`` chooses among the computed roots t = sigma + 1/mu
+    that lie within the certified reach (None if none), the reach R - sigma,
+    and whether every other root is as far (``exhaustive``: LAPACK's every
+    eigenvalue; or one of ARPACK's is "zero")."""
+    sigma = float(op.shift)
+    mag = np.abs(mu)
+    scale = float(mag.max())
+    zero = mag <= ZERO_TOL * scale  # roots taken as at infinity
+    rest = exhaustive or bool(zero.any())  # every other root is as far
+    radius = 1.0 / (ZERO_TOL * scale) if rest else 1.0 / float(mag.min())
+    reach = radius - sigma
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = sigma + 1.0 / mu
+    inside = ~zero & is_real(t) & (np.abs(t) <= reach)
+    keep = np.flatnonzero(inside)
+    i = select(t[keep].real) if keep.size else None
+    if i is None:
+        return None, reach, rest
+    pick = int(keep[i])
+    found = np.abs(t[~zero])
+    found = found[found > 0]
+    rho = max(float((1.0 / found).max(initial=0.0)), 1.0 / reach if reach > 0 else 0.0)
+    norm = rho if op.norm is None else max(float(op.norm()), rho)
+    root = _found_root(op, float(t[pick].real), norm, min(reach, limit), stacklevel)
+    return root, reach, rest
 
 
 def _found(op: Condensed, mu: complex, scale: float, bound: float, stacklevel: int):

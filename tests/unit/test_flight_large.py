@@ -114,13 +114,13 @@ def test_an_unconverged_gmres_falls_back_to_the_direct_solve(monkeypatch):
     assert new == direct
 
 
-@pytest.mark.parametrize("factor, couple", [(1, False), (16, True)])
+@pytest.mark.parametrize("factor, couple", [(1, False), (4, True), (16, True)])
 def test_small_shifted_vehicles_take_the_rank2_margin(factor, couple, monkeypatch):
     """Below MARGIN_GMRES_MIN stations, where the divergence pencil is
-    factored at the flight q (its condensed operator below ARNOLDI_FIRST or
-    above DENSE_MAX rows), the margin is the rank-2 change of N(q)'s LU, and
-    agrees with the direct solve (SuperLU's, and LAPACK's banded LU beyond
-    BANDED_MIN) to 1e-12."""
+    factored at the flight q (a condensed operator of 32, 177 and 693 rows
+    here: LAPACK's, ARPACK's probe, ARPACK's roots), the margin is the
+    rank-2 change of N(q)'s LU, and agrees with the direct solve (SuperLU's,
+    and LAPACK's banded LU beyond BANDED_MIN) to 1e-12."""
     v = refined_ram3_with_drag(factor, couple)
     assert v.n_stations < flight.MARGIN_GMRES_MIN
     new, used, direct = _margins(v, 0.5, monkeypatch, body_moment=couple, **TERMS)
@@ -130,9 +130,12 @@ def test_small_shifted_vehicles_take_the_rank2_margin(factor, couple, monkeypatc
 
 def test_small_unshifted_vehicles_keep_the_direct_solve(monkeypatch):
     """Below MARGIN_GMRES_MIN stations, where the divergence pencil is
-    factored at 0 (its condensed operator between ARNOLDI_FIRST and DENSE_MAX
-    rows: 177 here), the margin is the direct solve's: GMRES is not tried."""
+    factored at 0 (as where N(q) is singular), the margin is the direct
+    solve's: GMRES is not tried."""
     v = refined_ram3_with_drag(4, couple=True)
+    monkeypatch.setattr(
+        flight, "_flight_pencil", lambda b, N0, N1, q: flight._Equilibrated(N0, N1)
+    )
     new, used, direct = _margins(v, 0.5, monkeypatch, body_moment=True, **TERMS)
     assert used == []
     assert new == direct

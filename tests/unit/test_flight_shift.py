@@ -241,12 +241,11 @@ def test_the_rank2_margin_falls_back_to_the_direct_solve(monkeypatch):
     assert new.static_margin_flexible_m == direct.static_margin_flexible_m
 
 
-def test_small_vehicles_are_shifted_where_the_search_costs_the_same(monkeypatch):
+def test_small_vehicles_are_shifted_at_the_flight_q(monkeypatch):
     """Below MARGIN_GMRES_MIN stations (the golden outputs' sizes) the pencil
-    is factored at the flight q when its condensed operator has fewer rows
-    than ARNOLDI_FIRST or more than DENSE_MAX (LAPACK's or ARPACK's
-    eigenvalues either way), at 0 in between (where the unshifted search asks
-    ARPACK first) and without a flight q."""
+    is factored at the flight q whatever the size of its condensed operator
+    (LAPACK's eigenvalues below ARNOLDI_SHIFT_FIRST rows, ARPACK's probe
+    first up to DENSE_MAX, ARPACK's beyond), and at 0 without a flight q."""
     shifts = _shifts(monkeypatch, "_flight_pencil")
     few = refined_ram3_with_drag(1, couple=False)  # 32 rows
     between = refined_ram3_with_drag(4, couple=True)  # 177 rows
@@ -256,11 +255,13 @@ def test_small_vehicles_are_shifted_where_the_search_costs_the_same(monkeypatch)
         lvlib.flight_stability(v, body_moment=v.cma_s is not None, **TERMS)
     lvlib.flight_stability(few, q=0.0, **TERMS)
     q = few.dynamic_pressure
-    assert shifts == [q, 0.0, q, 0.0]
+    assert shifts == [q, q, q, 0.0]
 
 
 @pytest.mark.parametrize("model", flight.AXIAL_MODELS)
-@pytest.mark.parametrize("factor, couple", [(1, False), (2, True), (16, True)])
+@pytest.mark.parametrize(
+    "factor, couple", [(1, False), (2, True), (4, True), (16, True)]
+)
 def test_small_shifted_pencils_agree_with_the_unshifted(
     model, factor, couple, monkeypatch
 ):
@@ -268,7 +269,8 @@ def test_small_shifted_pencils_agree_with_the_unshifted(
     the shifted search, the margin a rank-2 change of N(q)'s LU, and the
     critical thrust's and tail force's pencils shifted to the flight
     condition with that LU, flight._Reshifted: LAPACK's eigenvalues at 32
-    and 63 stations, ARPACK's at 497) against every pencil factored by
+    stations, ARPACK's probe at 63 and 125, ARPACK's at 497) against every
+    pencil factored by
     itself: the same roots and margins to 1e-12 and the same searched
     bounds."""
     v = refined_ram3_with_drag(factor, couple)

@@ -131,25 +131,42 @@ def test_arnoldi_first_gives_lapacks_root_and_bound(monkeypatch):
 
 
 def test_arnoldi_first_on_the_nasa_deck_meshes(monkeypatch):
-    """The NASA deck lumped at 137 stations: the classical q_div and the
-    powered-flight roots (q_div, critical thrust and tail force: operators
-    of 100 to 300 rows) are LAPACK's to 1e-12, with the same searched
-    bounds."""
+    """The NASA deck lumped at 137 stations: the classical q_div (an
+    operator of 133 rows, ARPACK first) and the powered-flight roots (q_div,
+    critical thrust and tail force: shift-inverted operators of 137 to 182
+    rows, ARPACK's probe first) are LAPACK's to 1e-12, with the same
+    searched bounds (LAPACK's everywhere: ARNOLDI_FIRST and
+    ARNOLDI_SHIFT_FIRST out of reach)."""
+    from lvlib.stability import flight
+
     v = lvlib.load_vehicle(lvlib.data_path("lar12004_sample")).lumped(137)
-    sizes = []
-    real = roots._arnoldi_first
+    sizes, probed = [], []
+    real, probe = roots._arnoldi_first, roots.shifted_probe
 
     def spy(op, *a, **k):
         sizes.append(op.size)
         return real(op, *a, **k)
 
+    def probe_spy(op, *a, **k):
+        found = probe(op, *a, **k)
+        probed.append((op.size, found is not None))
+        return found
+
     monkeypatch.setattr(roots, "_arnoldi_first", spy)
+    monkeypatch.setattr(roots, "shifted_probe", probe_spy)
+    monkeypatch.setattr(flight, "shifted_probe", probe_spy)
     fast = lvlib.flight_stability(v), lvlib.divergence(v)
-    assert len(sizes) == 4 and min(sizes) >= roots.ARNOLDI_FIRST  # it was used
+    assert sizes == [133]  # the classical search asked ARPACK first
+    assert len(probed) == 3  # q_div, critical thrust, tail force: answered
+    assert all(n >= roots.ARNOLDI_SHIFT_FIRST and ok for n, ok in probed)
     monkeypatch.setattr(roots, "ARNOLDI_FIRST", 10**9)
+    for m in (roots, flight):
+        monkeypatch.setattr(m, "ARNOLDI_SHIFT_FIRST", 10**9)
     ref = lvlib.flight_stability(v), lvlib.divergence(v)
+    assert len(probed) == 3  # (LAPACK alone this time)
     for f in (
         "q_div_Pa",
+        "static_margin_flexible_m",
         "critical_thrust_N",
         "critical_tail_axial_force_N",
         "critical_thrust_searched_N",
