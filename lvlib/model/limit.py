@@ -91,6 +91,7 @@ def refine(
     what: str = "quantity",
     counts: np.ndarray | None = None,
     lump: Callable[[np.ndarray], Vehicle] | None = None,
+    partial: bool = False,
 ) -> RefinedValue:
     """Continuous limit of a quantity of the lumped vehicle, by mesh doubling.
 
@@ -128,6 +129,13 @@ def refine(
         counts -> the lumped mesh (default ``dv.lumped(counts=counts)``; the
         continuous-limit decorator passes its own, which lumps each mesh
         once for the whole refinement).
+    partial : bool, optional
+        Refine each component by itself: a component whose estimate meets
+        ``rtol`` stops there, with that mesh's extrapolated value, error
+        estimate and order (what refining it alone gives), while the others
+        go on; ``quantity`` is then called as ``quantity(v, wanted)``, with
+        ``wanted`` None (every component) or a boolean mask of the raw
+        components still refined, and may leave the others NaN.
 
     Returns
     -------
@@ -142,13 +150,26 @@ def refine(
     order = np.full(1, np.nan)
     err = np.full(1, np.inf)
     cplx = False  # a complex quantity is refined as its real and imaginary parts
+    # partial: the components settled so far, and their value, error, order
+    settled = held = None
     while True:
         v = dv.lumped(counts=counts) if lump is None else lump(counts)
-        raw = np.atleast_1d(np.asarray(quantity(v)))
+        if not partial:
+            raw = quantity(v)
+        elif settled is None or not settled.any():
+            raw = quantity(v, None)
+        else:
+            m = settled.size // 2 if cplx else settled.size
+            wanted = ~(settled[:m] & settled[m:]) if cplx else ~settled
+            raw = quantity(v, wanted)
+        raw = np.atleast_1d(np.asarray(raw))
         if np.iscomplexobj(raw) and not cplx:
             cplx = True  # the meshes before were real: zero imaginary parts
             levels = [(n, np.concatenate([a, 0.0 * a])) for n, a in levels]
             rich = [np.concatenate([a, 0.0 * a]) for a in rich]
+            if settled is not None:
+                settled = np.concatenate([settled, settled])
+                held = [np.concatenate([a, 0.0 * a]) for a in held]
         q = np.concatenate([raw.real, raw.imag]) if cplx else raw.astype(float)
         levels.append((v.n_stations, q))
         if len(levels) >= 3:
@@ -177,13 +198,34 @@ def refine(
                 err = np.where(fast, err * np.minimum(shrink, 1.0), err)
             scale = np.maximum(np.abs(rich[-1]), np.abs(q2))
             exact = np.abs(d2) <= 4 * np.finfo(float).eps * scale
-            if len(rich) >= 2 and np.all((err <= rtol * scale) | exact):
+            ok = (err <= rtol * scale) | exact
+            if len(rich) >= 2 and partial:
+                if settled is None:
+                    settled = np.zeros(q.size, dtype=bool)
+                    held = [np.zeros(q.size) for _ in range(3)]
+                new = ok & ~settled
+                if cplx:  # a component settles when both of its parts have
+                    m = q.size // 2
+                    both = new[:m] | settled[:m], new[m:] | settled[m:]
+                    new &= np.concatenate([both[0] & both[1]] * 2)
+                now = (rich[-1], np.where(exact, np.abs(d2), err), order)
+                for a, b in zip(held, now, strict=True):
+                    a[new] = np.broadcast_to(b, q.shape)[new]
+                settled |= new
+                if settled.all():
+                    return _refined(*held, levels, True, cplx)
+            elif len(rich) >= 2 and np.all(ok):
                 err = np.where(exact, np.abs(d2), err)
                 return _refined(rich[-1], err, order, levels, True, cplx)
         if 2 * v.n_stations > n_max:
             break
         counts = 2 * counts
     value = rich[-1] if rich else levels[-1][1]
+    if settled is not None:  # the settled components as they settled
+        value, err, order = (
+            np.where(settled, a, np.broadcast_to(b, value.shape))
+            for a, b in zip(held, (value, err, order), strict=True)
+        )
     warnings.warn(
         f"{dv.name}: the {what} did not reach rtol = {rtol:g} within "
         f"{levels[-1][0]} stations (estimated relative error "
@@ -331,6 +373,7 @@ def continuous(
     finish: Callable[[object, DistributedVehicle, dict], dict] | None = None,
     resolved: Mapping[str, str] | None = None,
     min_stations: Callable[[Mapping[str, object]], int] | None = None,
+    partial: Callable[..., object] | None = None,
 ):
     """Let a solver of lumped Vehicles take a DistributedVehicle too.
 
@@ -401,6 +444,16 @@ def continuous(
         cap of the refinement (``n_max``, or ``n_max_per_first`` times the
         mesh of ``N_START`` stations), a ValueError says to give
         ``n_stations`` instead.
+    partial : callable, optional
+        ``partial(v, fields, **arguments)`` solves the lumped mesh ``v`` for
+        the refined ``fields`` only (a frozenset of names in ``refined``):
+        with it each refined field is refined by itself (:func:`refine`'s
+        ``partial``), so that a field whose estimate has met the tolerance is
+        not computed on the finer meshes the others still need.  Its result
+        must hold every other field as the full solve has it, but for the
+        refined fields not asked for, their ``resolved`` partners (taken from
+        the finest mesh that computed the field) and what ``finish``
+        recomputes.
     """
 
     def wrap(solve):
@@ -494,9 +547,11 @@ def continuous(
             else (mesh_arguments(dv, arguments))
         )
 
-        solved: dict[bytes, object] = {}  # each mesh is solved once
+        # each mesh is solved once (for the fields asked; None: all of them)
+        solved: dict[bytes, tuple[frozenset | None, object]] = {}
         lumped: dict[bytes, Vehicle] = {}  # ... and lumped once
         counts_of: dict[int, np.ndarray] = {}  # id of a mesh -> its counts
+        computed: dict[str, bytes] = {}  # refined field -> finest mesh solving it
 
         def lump(counts) -> Vehicle:
             counts = np.asarray(counts, dtype=int)
@@ -506,15 +561,24 @@ def continuous(
                 counts_of[id(v)] = counts  # (lumped keeps v, so the id stays its own)
             return lumped[key]
 
-        def at(counts, v=None):
+        def at(counts, v=None, fields: frozenset | None = None):
+            """The lumped solve of the mesh ``counts`` (for ``fields`` only
+            where given, with ``partial``), once."""
             key = counts.tobytes()
-            if key not in solved:
+            has = solved.get(key)
+            short = has is not None and has[0] is not None  # solved in part
+            if has is None or (short and (fields is None or fields - has[0])):
                 v = lump(counts) if v is None else v
+                more = extra(v, counts)
                 try:
-                    solved[key] = solve(v, **arguments, **extra(v, counts))
+                    if fields is None or partial is None:
+                        result, fields = solve(v, **arguments, **more), None
+                    else:
+                        result = partial(v, fields, **arguments, **more)
                 except VehicleDataError as e:  # name the files dv has, not the mesh's
                     raise VehicleDataError(dv.mesh_message(str(e), v)) from None
-            return solved[key]
+                solved[key] = has = (fields, result)
+            return has[1]
 
         def appears(result, fields) -> None:
             for f in fields:
@@ -572,10 +636,23 @@ def continuous(
             order = [np.full(shape, np.nan) for shape in shapes]
             n_fine, converged, result = 0, True, coarse
         else:
+            sizes = [int(np.prod(shape)) for shape in shapes]
+            cuts = np.cumsum(sizes)[:-1]
 
-            def quantity(v: Vehicle) -> np.ndarray:
-                r = at(counts_of[id(v)], v)  # v is one of lump's meshes
-                vals = [getattr(r, f) for f in names]
+            def quantity(v: Vehicle, wanted=None) -> np.ndarray:
+                here = counts_of[id(v)]  # v is one of lump's meshes
+                if wanted is None:
+                    asked = names
+                else:  # the fields with a component still refined
+                    parts = np.split(wanted, cuts)
+                    asked = [f for f, w in zip(names, parts, strict=True) if w.any()]
+                r = at(here, v, None if wanted is None else frozenset(asked))
+                for f in asked:
+                    computed[f] = here.tobytes()
+                vals = [
+                    getattr(r, f) if f in asked else np.full(shape, np.nan)
+                    for f, shape in zip(names, shapes, strict=True)
+                ]
                 if any(val is None for val in vals):
                     gone = names[[val is None for val in vals].index(True)]
                     raise VehicleDataError(
@@ -595,12 +672,29 @@ def continuous(
             if n_max_per_first is not None:
                 cap = max(n_max, n_max_per_first * lump(counts).n_stations)
             res = refine(
-                dv, quantity, rtol=tol, n_max=cap, what=what, counts=counts, lump=lump
+                dv,
+                quantity,
+                rtol=tol,
+                n_max=cap,
+                what=what,
+                counts=counts,
+                lump=lump,
+                partial=partial is not None,
             )
             finest = counts * 2 ** (len(res.levels) - 1)
-            result = coarse if base == "coarse" else at(finest)
-            sizes = [int(np.prod(shape)) for shape in shapes]
-            cuts = np.cumsum(sizes)[:-1]
+            result = coarse if base == "coarse" else at(finest, fields=frozenset())
+            if base != "coarse" and solved[finest.tobytes()][0] is not None:
+                # the partners of the fields the finest mesh did not solve:
+                # from the finest mesh that did
+                result = replace(
+                    result,
+                    **{
+                        resolved[f]: getattr(solved[computed[f]][1], resolved[f])
+                        for f in names
+                        if f in (resolved or {})
+                        and f not in solved[finest.tobytes()][0]
+                    },
+                )
             # (with fewer than three meshes the order and the error are one
             # unknown, nan and inf, for every component)
             split = [

@@ -1630,6 +1630,7 @@ def resolve_terms(
         "critical_thrust_N": "critical_thrust_searched_N",
         "critical_tail_axial_force_N": "critical_tail_axial_force_searched_N",
     },
+    partial=lambda v, fields, **kw: _flight_stability(v, fields, **kw),
 )
 def flight_stability(
     vehicle: Vehicle,
@@ -1717,6 +1718,49 @@ def flight_stability(
         (the same closed-form condensation of the one pencil, for a lumped
         vehicle equal to the bit).
     """
+    return _flight_stability(
+        vehicle,
+        None,
+        q=q,
+        thrust=thrust,
+        drag=drag,
+        crossflow=crossflow,
+        body_moment=body_moment,
+        joints=joints,
+        speed=speed,
+        lift_multiplier_range=lift_multiplier_range,
+        cna_s0=cna_s0,
+        multiplied_lift=multiplied_lift,
+        model=model,
+    )
+
+
+def _flight_stability(
+    vehicle: Vehicle,
+    fields: frozenset[str] | None,
+    *,
+    q: float | None = None,
+    thrust: float | None = None,
+    drag: bool = True,
+    crossflow: bool | None = None,
+    body_moment: bool | None = None,
+    joints: bool = True,
+    speed: float | None = None,
+    lift_multiplier_range: tuple[float, float] | None = None,
+    cna_s0: float | None = None,
+    multiplied_lift: ArrayLike | None = None,
+    model: str = "pull-up",
+) -> FlightStability:
+    """:func:`flight_stability` of a lumped vehicle; with ``fields`` (the
+    continuous limit's ``partial`` solve of a mesh, :func:`lvlib.model.continuous`)
+    only the searches those refined fields need: q_div for it or the
+    flexible margin, the margin, the lift multiplier at divergence for it
+    or the generalized margin, the critical thrust, the critical tail force
+    (the others None, their ``searched`` bounds too)."""
+
+    def wanted(*names: str) -> bool:
+        return fields is None or not fields.isdisjoint(names)
+
     v = vehicle
     if v.cna_s is None:
         raise VehicleDataError(
@@ -1791,30 +1835,35 @@ def flight_stability(
                     f"extends past the vehicle ({ends[0]:g} to {ends[1]:g} m); "
                     f"K1 multiplies the lift of its {at}",
                     UserWarning,
-                    stacklevel=3,
+                    stacklevel=4,
                 )
 
     with _refusals(v):
         # divergence in q and the flexible margin: with every powered-flight
         # term off, the classical condensation of the same pencil
-        pencil = None
+        pencil = q_div = flex = None
+        margin = q is not None and wanted("static_margin_flexible_m")
+        divergence = margin or wanted("q_div_Pa")
+        # (the critical loads share N(q)'s LU below MARGIN_GMRES_MIN stations)
+        loads = q is not None and q > 0 and p < MARGIN_GMRES_MIN
+        loads = loads and wanted("critical_thrust_N", "critical_tail_axial_force_N")
         if CLASSICAL_CLOSED_FORM and _classical(terms):
             trim = ClassicalTrim(mod.vehicle)
-            q_div = trim.q_div(C)
-            flex = None if q is None else trim.flexible_margin(C, q)
-        else:
+            q_div = trim.q_div(C) if divergence else None
+            flex = trim.flexible_margin(C, q) if margin else None
+        elif divergence or loads:
             N0, N1 = _pencil_parts(mod, terms)
             pencil = _flight_pencil(mod, N0, N1, q)  # its LU serves the margin
-            q_div = _roots(
-                N0,
-                N1,
-                smallest_positive,
-                pencil=pencil,
-                what=f"the powered-flight divergence pencil of {v.name}",
-                beyond=DIVERGENCE_BEYOND,
-            ).value
-            flex = None
-            if q is not None:
+            if divergence:
+                q_div = _roots(
+                    N0,
+                    N1,
+                    smallest_positive,
+                    pencil=pencil,
+                    what=f"the powered-flight divergence pencil of {v.name}",
+                    beyond=DIVERGENCE_BEYOND,
+                ).value
+            if margin:
                 flex = _flexible_margin(mod, terms, q, pencil, q_div)
 
         # margins
@@ -1835,7 +1884,8 @@ def flight_stability(
                 if multiplied_lift is None
                 else np.asarray(multiplied_lift, dtype=float)
             )
-            if c_in.any():
+            multiplier = wanted("lift_multiplier_div", "generalized_static_margin_m")
+            if c_in.any() and multiplier:
                 k1 = _lift_multiplier_div(mod, terms, q, c_in)
             if k1 is not None:
                 gsm = float(((1.0 - k1) * (c_in @ (mod.x_cg - mod.x)) - ssum) / C.sum())
@@ -1847,17 +1897,20 @@ def flight_stability(
             flight = None
             if pencil is not None and pencil.shift == q and p < MARGIN_GMRES_MIN:
                 flight = pencil
-            t_crit = _critical_thrust(mod, terms, q, flight)
-            f_crit = _critical_tail_force(mod, terms, q, f_tail, flight)
+            if wanted("critical_thrust_N"):
+                t_crit = _critical_thrust(mod, terms, q, flight)
+            if wanted("critical_tail_axial_force_N"):
+                f_crit = _critical_tail_force(mod, terms, q, f_tail, flight)
             # (above by more than round-off: at q = q_div, T is the root)
-            if t_crit.value is not None and T > t_crit.value * (1 + 1e-8):
+            t_c = None if t_crit is None else t_crit.value
+            if t_c is not None and T > t_c * (1 + 1e-8):
                 warnings.warn(
                     f"{v.name}: the thrust ({T:.4g} N) is above the critical "
                     f"thrust at q = {q:g} Pa ({t_crit.value:.4g} N): along the "
                     "thrust at the flight q the vehicle passes a divergence, so "
                     "q/q_div does not make it safe",
                     UserWarning,
-                    stacklevel=3,
+                    stacklevel=4,
                 )
     return FlightStability(
         q_div_Pa=q_div,

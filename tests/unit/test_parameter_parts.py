@@ -243,8 +243,8 @@ def test_critical_tail_force_of_the_nasa_deck_against_the_continuous_beam(nasa):
     the shooting solution of the continuous beam with thrust, drag (and base
     drag) scaled together by k (tests/reference/shooting.py, DOP853 at rtol
     1e-12, a root of its determinant in k): 26,976.643 N both (measured
-    3.7e-9 apart); lvlib had 26,574.7 N.  The critical thrust, by the same
-    reference, is tests/validation/test_flight_reference.py's."""
+    3.7e-9 apart, lvlib at rtol = 1e-8); lvlib had 26,574.7 N.  The critical
+    thrust, by the same reference, is tests/validation/test_flight_reference.py's."""
     sw = switches_from_vehicle(nasa, "pull-up")
     q, T, base = nasa.dynamic_pressure, sw["thrust"], sw["base_cd_s"]
     beam = beam_from_vehicle(nasa)
@@ -256,9 +256,13 @@ def test_critical_tail_force_of_the_nasa_deck_against_the_continuous_beam(nasa):
     k = shooting_roots(det, np.linspace(1.0, 30.0, 30), 1)[0]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", lvlib.AccuracyWarning)
-        fs = flight_stability(nasa)
+        fs = flight_stability(nasa, rtol=1e-8)  # (the default 1e-6: 5e-7 stated)
     f_tail = T - q * base
     assert fs.tail_axial_force_N == pytest.approx(f_tail, rel=1e-14)
     err = fs.error_estimate["critical_tail_axial_force_N"]
-    assert err < 1e-7 * fs.critical_tail_axial_force_N
-    assert fs.critical_tail_axial_force_N == pytest.approx(k * f_tail, rel=1e-7)
+    assert err < 1e-8 * fs.critical_tail_axial_force_N
+    # within twice the estimate (docs/accuracy.md), the shooting's own error
+    # (DOP853 at 1e-12) aside
+    assert abs(fs.critical_tail_axial_force_N - k * f_tail) <= 2 * err + 1e-10 * (
+        k * f_tail
+    )
