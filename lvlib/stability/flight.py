@@ -2330,9 +2330,12 @@ def _rank2_solver(lu, D: np.ndarray, n: int, nl: int):
     if not (np.isfinite(cap).all() and np.linalg.cond(cap) < 1.0 / RCOND_MIN):
         return None
 
+    Zc = Z @ np.linalg.inv(cap)  # (well conditioned: a 2 x 2 solve per call
+    # cost as much as the LU's solve, in the critical loads' ARPACK searches)
+
     def solve(f, rtol):
         w = lu.solve(f)
-        return w - Z @ np.linalg.solve(cap, w[n - 2 :]), 0.0
+        return w - Zc @ w[n - 2 :], 0.0
 
     return solve
 
