@@ -432,9 +432,12 @@ def continuous(
         Refined fields whose existence depends on the mesh's resolution ->
         the result field holding how far a mesh searched for them (a root
         above a mesh's reach is None there).  Where such a field is None on
-        the first mesh and found on one four times finer, beyond the first
-        mesh's reach, the refinement starts from finer meshes (doubling)
-        until the first mesh finds it.
+        the first mesh and found on one four times finer, or on any mesh of
+        the refinement, beyond the first mesh's reach, the refinement starts
+        from finer meshes (doubling) until the first mesh finds it; found
+        within that reach, or where the doubled first mesh would pass
+        ``n_max``, it is a VehicleDataError (the limit is not established).
+        Such a field is solved on every mesh (``partial`` too).
     min_stations : callable, optional
         ``min_stations(arguments)`` (the arguments with their defaults) is the
         fewest stations the lumped solver takes for them, for example
@@ -452,7 +455,7 @@ def continuous(
         not computed on the finer meshes the others still need.  Its result
         must hold every other field as the full solve has it, but for the
         refined fields not asked for, their ``resolved`` partners (taken from
-        the finest mesh that computed the field) and what ``finish``
+        the finest mesh that solved the field) and what ``finish``
         recomputes.
     """
 
@@ -540,7 +543,7 @@ def continuous(
             )
         return counts
 
-    def _solve_limit(dv, solve, arguments, tol, n_stations, needed):
+    def _solve_limit(dv, solve, arguments, tol, n_stations, needed, first=None):
         extra = (
             (lambda v, counts: {})
             if mesh_arguments is None
@@ -551,7 +554,8 @@ def continuous(
         solved: dict[bytes, tuple[frozenset | None, object]] = {}
         lumped: dict[bytes, Vehicle] = {}  # ... and lumped once
         counts_of: dict[int, np.ndarray] = {}  # id of a mesh -> its counts
-        computed: dict[str, bytes] = {}  # refined field -> finest mesh solving it
+        # refined field -> (stations, key) of the finest mesh that solved it
+        computed: dict[str, tuple[int, bytes]] = {}
 
         def lump(counts) -> Vehicle:
             counts = np.asarray(counts, dtype=int)
@@ -578,6 +582,10 @@ def continuous(
                 except VehicleDataError as e:  # name the files dv has, not the mesh's
                     raise VehicleDataError(dv.mesh_message(str(e), v)) from None
                 solved[key] = has = (fields, result)
+                n = lump(counts).n_stations
+                for f in refined if fields is None else fields:
+                    if computed.get(f, (-1,))[0] < n:
+                        computed[f] = (n, key)
             return has[1]
 
         def appears(result, fields) -> None:
@@ -603,7 +611,7 @@ def continuous(
 
         if n_stations is not None:
             return done(at(dv.segment_counts(n_stations)), {}, None)
-        counts = _first_mesh(dv, arguments, needed, lump)
+        counts = _first_mesh(dv, arguments, needed, lump) if first is None else first
         coarse = at(counts)
 
         def beyond_reach(coarse, counts) -> bool:
@@ -638,6 +646,9 @@ def continuous(
         else:
             sizes = [int(np.prod(shape)) for shape in shapes]
             cuts = np.cumsum(sizes)[:-1]
+            # resolution-limited fields None on the first mesh: searched on
+            # every mesh (a finer one may find them beyond the first's reach)
+            late = [f for f in absent if f in (resolved or {})]
 
             def quantity(v: Vehicle, wanted=None) -> np.ndarray:
                 here = counts_of[id(v)]  # v is one of lump's meshes
@@ -646,9 +657,8 @@ def continuous(
                 else:  # the fields with a component still refined
                     parts = np.split(wanted, cuts)
                     asked = [f for f, w in zip(names, parts, strict=True) if w.any()]
-                r = at(here, v, None if wanted is None else frozenset(asked))
-                for f in asked:
-                    computed[f] = here.tobytes()
+                fields = None if wanted is None else frozenset(asked + late)
+                r = at(here, v, fields)
                 vals = [
                     getattr(r, f) if f in asked else np.full(shape, np.nan)
                     for f, shape in zip(names, shapes, strict=True)
@@ -682,17 +692,44 @@ def continuous(
                 partial=partial is not None,
             )
             finest = counts * 2 ** (len(res.levels) - 1)
+            for f in late:  # found on a finer mesh: beyond the first's reach?
+                reach = getattr(coarse, resolved[f])
+                found = [
+                    (lump(np.frombuffer(key, dtype=int)).n_stations, getattr(r, f))
+                    for key, (fs, r) in solved.items()
+                    if (fs is None or f in fs) and getattr(r, f) is not None
+                ]
+                if not found:
+                    continue
+                n_found, value = max(found, key=lambda nv: nv[0])
+                twice = 2 * counts
+                if reach is not None and abs(value) > reach:
+                    if lump(twice).n_stations <= n_max:  # start finer
+                        return _solve_limit(
+                            dv, solve, arguments, tol, None, needed, twice
+                        )
+                raise VehicleDataError(
+                    _unsettled(
+                        dv,
+                        f,
+                        value,
+                        n_found,
+                        lump(counts).n_stations,
+                        what,
+                        arguments.get("q", dv.dynamic_pressure),
+                    )
+                )
             result = coarse if base == "coarse" else at(finest, fields=frozenset())
             if base != "coarse" and solved[finest.tobytes()][0] is not None:
                 # the partners of the fields the finest mesh did not solve:
                 # from the finest mesh that did
+                done_here = solved[finest.tobytes()][0]
                 result = replace(
                     result,
                     **{
-                        resolved[f]: getattr(solved[computed[f]][1], resolved[f])
-                        for f in names
-                        if f in (resolved or {})
-                        and f not in solved[finest.tobytes()][0]
+                        searched: getattr(solved[computed[f][1]][1], searched)
+                        for f, searched in (resolved or {}).items()
+                        if f in refined and f not in done_here
                     },
                 )
             # (with fewer than three meshes the order and the error are one

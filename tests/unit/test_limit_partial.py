@@ -162,3 +162,50 @@ def test_the_finest_mesh_solves_only_what_has_not_settled(monkeypatch):
     fine = DV.lumped(counts=DV.segment_counts(30) * 16)
     ref = lvlib.flight_stability(fine, multiplied_lift=np.zeros(fine.n_stations))
     assert r.critical_thrust_searched_N == ref.critical_thrust_searched_N
+
+
+def test_an_absent_critical_load_keeps_its_searched_bound():
+    """Thrust 0: the tail's axial force is 0 (no base drag in the deck), so
+    the critical tail force is None with a searched bound of 0 N on every
+    lumped mesh; the continuous limit says the same (review finding: the
+    bound came back None once the finest mesh solved the critical thrust
+    only)."""
+    r = lvlib.flight_stability(DV, thrust=0.0)
+    assert r.critical_tail_axial_force_N is None
+    assert r.critical_tail_axial_force_searched_N == 0.0
+    assert r.critical_thrust_N is not None
+
+
+def test_a_critical_load_beyond_the_first_meshes_reach_starts_the_refinement_finer():
+    """The NASA deck with EI x 0.25 at twice its flight q: the lumped meshes
+    of 35, 69 and 137 stations find no critical thrust up to their reach
+    (27, 66 and 167 kN, the compression they resolve), the 273-station mesh
+    finds 325 kN.  The limit starts from a mesh that finds it (doubling the
+    first, as for a load found four times finer), so the critical thrust
+    is the refinement of that field from there, with its estimate (review
+    finding: it was None, with no bound; before the per-field refinement it
+    was the 545-station mesh's unextrapolated value)."""
+    from dataclasses import replace
+
+    soft = replace(DV, ei=DV.ei * 0.25, name="soft")
+    q = 2 * DV.dynamic_pressure
+    r = lvlib.flight_stability(soft, q=q)
+    est = r.error_estimate
+    assert est["converged"] and r.critical_thrust_N is not None
+    c0 = soft.segment_counts(30)
+    assert soft.lumped(counts=c0 * 4).n_stations < est["n_stations"]
+
+    def field(v):
+        none = np.zeros(v.n_stations)
+        return lvlib.flight_stability(v, q=q, multiplied_lift=none).critical_thrust_N
+
+    first = None
+    for k in (1, 2, 4, 8):
+        if field(soft.lumped(counts=c0 * k)) is not None:
+            first = c0 * k
+            break
+    # (the cap of the refinement: 8 times its first mesh, or N_MAX)
+    cap = max(2100, 8 * soft.lumped(counts=first).n_stations)
+    a = refine(soft, field, rtol=est["rtol"], counts=first, n_max=cap)
+    assert r.critical_thrust_N == a.value[0]
+    assert est["critical_thrust_N"] == a.error_estimate[0]
