@@ -382,7 +382,9 @@ def _find_shifted(
     r = op.size
     dense = dense_path(r)
     if dense and r >= ARNOLDI_SHIFT_FIRST and op.matvec is not None:
-        found = shifted_probe(op, select, limit, stacklevel + 1)
+        found, far = _probe(op, select, limit, stacklevel + 1)
+        if far and op.unshifted is not None:
+            return find_root(op.unshifted(), select, limit, warn, stacklevel + 1)
         if found is not None:
             return found
     k = ARNOLDI_SHIFT_PROBE[0]
@@ -407,7 +409,11 @@ def _find_shifted(
         scale = float(mag.max(initial=0.0))
         if scale == 0:  # det(A + t B) does not vanish at any finite t
             return Root(None, limit)
-        found, reach, rest = _certified(op, mu, dense, select, limit, stacklevel + 1)
+        found, reach, rest, far = _certified(
+            op, mu, dense, select, limit, stacklevel + 1
+        )
+        if far and op.unshifted is not None:
+            return find_root(op.unshifted(), select, limit, warn, stacklevel + 1)
         if found is not None:
             return found
         if reach >= limit:
@@ -435,26 +441,44 @@ def shifted_probe(
     the one ``select`` chooses among those; ``searched`` is min(R - sigma,
     ``limit``).  A few solves instead of LAPACK's O(r^3) on the formed
     operator (:func:`find_root` asks it first from ARNOLDI_SHIFT_FIRST rows,
-    as the unshifted search asks ARPACK first from ARNOLDI_FIRST).
+    as the unshifted search asks ARPACK first from ARNOLDI_FIRST).  None too
+    where the root is so far below the shift that t = sigma + 1/mu loses
+    more than STABILITY_RTOL to cancellation (:func:`_certified`).
     """
+    found, far = _probe(op, select, limit, stacklevel + 1)
+    return None if far else found
+
+
+def _probe(op: Condensed, select, limit: float, stacklevel: int):
+    """:func:`shifted_probe`'s root (or None) and whether it is too far
+    from the shift (:func:`_certified`)."""
     r = op.size
     if op.shift == 0 or op.matvec is None or r < 8:
-        return None
+        return None, False
     try:
         mu = _arnoldi(op, min(ARNOLDI_SHIFT_PROBE[0], r - 2), *ARNOLDI_SHIFT_PROBE[1:])
     except scipy.sparse.linalg.ArpackNoConvergence:
-        return None
+        return None, False
     if float(np.abs(mu).max(initial=0.0)) == 0:
-        return None
-    found, _, _ = _certified(op, mu, False, select, limit, stacklevel + 1)
-    return found
+        return None, False
+    found, _, _, far = _certified(op, mu, False, select, limit, stacklevel + 1)
+    return found, far
 
 
 def _certified(op: Condensed, mu, exhaustive: bool, select, limit: float, stacklevel):
     """The root ``select`` chooses among the computed roots t = sigma + 1/mu
     that lie within the certified reach (None if none), the reach R - sigma,
-    and whether every other root is as far (``exhaustive``: LAPACK's every
-    eigenvalue; or one of ARPACK's is "zero")."""
+    whether every other root is as far (``exhaustive``: LAPACK's every
+    eigenvalue; or one of ARPACK's is "zero"), and whether the root is too
+    far from the shift for its digits (``far``).
+
+    1/mu carries the round-off of the shifted operator relative to itself,
+    |t - sigma|, so t's relative round-off is |t - sigma| / |t| times it: a
+    flight q 1e7 times the q_div took 1.4e-8 of RAM III's q_div, silently.
+    ``far`` when that factor alone, by the law of :func:`_numerics.roundoff`,
+    exceeds STABILITY_RTOL (the caller then searches unshifted, where the
+    root is computed to its own round-off; without that search the root is
+    returned with the warning of :func:`_found_root`)."""
     sigma = float(op.shift)
     mag = np.abs(mu)
     scale = float(mag.max())
@@ -468,14 +492,19 @@ def _certified(op: Condensed, mu, exhaustive: bool, select, limit: float, stackl
     keep = np.flatnonzero(inside)
     i = select(t[keep].real) if keep.size else None
     if i is None:
-        return None, reach, rest
+        return None, reach, rest, False
     pick = int(keep[i])
+    value = float(t[pick].real)
+    cancel = abs(value - sigma) / abs(value) if value else math.inf
+    far = roundoff(cancel) > STABILITY_RTOL
+    if far and op.unshifted is not None:
+        return None, reach, rest, True
     found = np.abs(t[~zero])
     found = found[found > 0]
     rho = max(float((1.0 / found).max(initial=0.0)), 1.0 / reach if reach > 0 else 0.0)
     norm = rho if op.norm is None else max(float(op.norm()), rho)
-    root = _found_root(op, float(t[pick].real), norm, min(reach, limit), stacklevel)
-    return root, reach, rest
+    root = _found_root(op, value, norm, min(reach, limit), stacklevel, cancel)
+    return root, reach, rest, far
 
 
 def _found(op: Condensed, mu: complex, scale: float, bound: float, stacklevel: int):
@@ -490,11 +519,14 @@ def _found(op: Condensed, mu: complex, scale: float, bound: float, stacklevel: i
     return Root(float(1.0 / mu.real), bound)
 
 
-def _found_root(op: Condensed, t: float, norm: float, bound: float, stacklevel: int):
+def _found_root(
+    op: Condensed, t: float, norm: float, bound: float, stacklevel: int, cancel=1.0
+):
     """The root t of a shifted search, with :func:`_found`'s warning; ``norm``
     bounds the unshifted operator's spectral radius (the largest 1/|t| of the
-    computed roots, and 1/bound for the others)."""
-    _roundoff_warning(op, norm * abs(t), stacklevel + 1)
+    computed roots, and 1/bound for the others); ``cancel`` = |t - sigma| /
+    |t|, what forming t from 1/mu multiplies the round-off by."""
+    _roundoff_warning(op, max(norm * abs(t), cancel), stacklevel + 1)
     return Root(t, bound)
 
 

@@ -421,3 +421,21 @@ def test_critical_loads_near_the_zero_thrust_divergence(monkeypatch, eps):
             assert a is None, f
         else:
             assert a == pytest.approx(b, rel=1e-8 if eps == -1e-6 else 0.0), f
+
+
+@pytest.mark.parametrize("factor", [1, 4, 16])  # 45, 177, 693 rows
+@pytest.mark.parametrize("ratio", [1e5, 1e7, 1e8])
+def test_q_div_does_not_depend_on_the_flight_q(factor, ratio):
+    """q_div is a property of the vehicle and its thrust, not of the flight
+    q at which the pencil is factored: RAM III with a thrust of 2e5 N (no
+    drag, so the axial loads do not grow with q) at q = 1e5 to 1e8 q_div
+    gives q_div to 1e-12, without a warning.  (The shifted search had
+    formed t = sigma + 1/mu at sigma 1e8 times t: 2.3e-3 off at 32 stations,
+    silently; now such a root is searched unshifted, roots._certified.)"""
+    v = refined_ram3_with_drag(factor, couple=True)
+    terms = dict(body_moment=True, thrust=2e5, drag=False)
+    ref = lvlib.flight_stability(v, **terms).q_div_Pa
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", lvlib.AccuracyWarning)
+        far = lvlib.flight_stability(v, q=ratio * ref, **terms).q_div_Pa
+    assert far == pytest.approx(ref, rel=1e-12)

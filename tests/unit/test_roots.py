@@ -141,20 +141,19 @@ def test_arnoldi_first_on_the_nasa_deck_meshes(monkeypatch):
 
     v = lvlib.load_vehicle(lvlib.data_path("lar12004_sample")).lumped(137)
     sizes, probed = [], []
-    real, probe = roots._arnoldi_first, roots.shifted_probe
+    real, probe = roots._arnoldi_first, roots._probe
 
     def spy(op, *a, **k):
         sizes.append(op.size)
         return real(op, *a, **k)
 
-    def probe_spy(op, *a, **k):
-        found = probe(op, *a, **k)
-        probed.append((op.size, found is not None))
-        return found
+    def probe_spy(op, *a, **k):  # (shifted_probe's, and find_root's)
+        found, far = probe(op, *a, **k)
+        probed.append((op.size, found is not None and not far))
+        return found, far
 
     monkeypatch.setattr(roots, "_arnoldi_first", spy)
-    monkeypatch.setattr(roots, "shifted_probe", probe_spy)
-    monkeypatch.setattr(flight, "shifted_probe", probe_spy)
+    monkeypatch.setattr(roots, "_probe", probe_spy)
     fast = lvlib.flight_stability(v), lvlib.divergence(v)
     assert sizes == [133]  # the classical search asked ARPACK first
     assert len(probed) == 3  # q_div, critical thrust, tail force: answered
@@ -250,3 +249,32 @@ def test_the_classical_problem_is_the_pencil_with_its_terms_off():
     assert fs.q_div_Pa == d.q_div
     assert fs.static_margin_flexible_m == m.flexible
     assert smallest_positive(np.array([-1.0, 3.0, 2.0])) == 2
+
+
+@pytest.mark.parametrize("n", [40, 150, 400])  # LAPACK, the probe, ARPACK
+def test_a_shift_far_above_the_root_searches_unshifted(n):
+    """Roots t_i = i^2 (i = 1..n) shift-inverted at sigma = 1e9: mu_i =
+    1/(t_i - sigma), so t = sigma + 1/mu loses |t - sigma| / |t| = 1e9 times
+    the round-off of mu, about 1e-7 of t = 1 (the flight q 1e7 times q_div
+    took RAM III's q_div 1e-5 off, silently).  With the unshifted operator
+    at hand the search starts over on it and finds t = 1 to 1e-14; without
+    it, an AccuracyWarning: LAPACK's root with its round-off named, or
+    ARPACK's search unsettled (its roots nearest the shift do not reach
+    back to 1)."""
+    t = np.arange(1, n + 1, dtype=float) ** 2
+    sigma = 1e9
+    Ks, K0 = similar(1.0 / (t - sigma), seed=3), similar(1.0 / t, seed=4)
+    unshifted = dense(K0)
+    op = replace(dense(Ks), shift=sigma, unshifted=lambda: unshifted)
+    r = find_root(op)
+    assert r.value == pytest.approx(1.0, rel=1e-13)
+    assert roots.shifted_probe(op, smallest_positive) is None
+    alone = replace(dense(Ks), shift=sigma)
+    if roots.dense_path(n):  # LAPACK's every root: t = 1, with the warning
+        with pytest.warns(lvlib.AccuracyWarning, match="round-off limits"):
+            r = find_root(alone)
+        assert r.value == pytest.approx(1.0, rel=1e-5)
+    else:  # ARPACK's roots nearest the shift cannot reach back to t = 1
+        with pytest.warns(lvlib.AccuracyWarning, match="cannot be excluded"):
+            r = find_root(alone)
+        assert r.value is None
