@@ -1150,7 +1150,9 @@ def _reshifted_roots(
       and reports that as its bound.  Where it finds the root, every root of
       smaller |t| is among those, the real one nearest 0 too: the root is
       the unshifted search's (LAPACK's or ARPACK's, whose bound both come
-      from the largest |mu|), and so is the bound, the limit, when no real
+      from the largest |mu|; its value to the accuracy that
+      :func:`lvlib.stability.roots.find_root` checks, or the search goes
+      unshifted), and so is the bound, the limit, when no real
       root it was given lies within ZERO_TOL ``limit`` of 0 (the one case it
       cannot exclude: a complex root there).  Where it finds none its bound
       means something else (how far about the shift it looked), and the

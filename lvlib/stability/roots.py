@@ -297,7 +297,7 @@ def _arnoldi_first(op: Condensed, select, limit: float, stacklevel: int):
     then decides)."""
     try:
         mu = _arnoldi(op, min(ARNOLDI_K, op.size - 2))
-    except scipy.sparse.linalg.ArpackNoConvergence:
+    except scipy.sparse.linalg.ArpackError:  # (no convergence too)
         return None
     scale = float(np.abs(mu).max(initial=0.0))
     pick = _pick(mu, select, scale)
@@ -328,22 +328,38 @@ def _arnoldi(
     """ARPACK's kk eigenvalues of largest magnitude of the operator (a Krylov
     basis of max(2 kk + 1, ``ncv``) vectors: for the search's k = 8, fewer
     than 20 take more solves at p = 96,876, benchmarks/README.md), in at
-    most ``maxiter`` restarts (ArpackNoConvergence beyond)."""
+    most ``maxiter`` restarts (ArpackNoConvergence beyond).
+
+    The start vector is all ones (reproducible results); where ARPACK
+    stops on it with an error of its own (a uniform load on a vehicle of
+    equal masses is balanced by its rigid-body acceleration, so the operator
+    maps it to 0: "ARPACK error -9, starting vector is zero"), it starts
+    again from a fixed pseudo-random vector, and a second failure is the
+    caller's ArpackError."""
     r = op.size
 
     def matvec(y):
         return op.matvec(np.asarray(y).reshape(-1))
 
     lin = scipy.sparse.linalg.LinearOperator((r, r), matvec=matvec, dtype=float)
-    return scipy.sparse.linalg.eigs(
-        lin,
-        k=kk,
-        which="LM",
-        v0=np.ones(r),  # reproducible results
-        ncv=min(r, max(2 * kk + 1, ncv)),
-        maxiter=maxiter,
-        return_eigenvectors=False,
-    )
+    starts = (np.ones(r), np.random.default_rng(1729).uniform(0.5, 1.5, r))
+    for i, v0 in enumerate(starts):
+        try:
+            return scipy.sparse.linalg.eigs(
+                lin,
+                k=kk,
+                which="LM",
+                v0=v0,
+                ncv=min(r, max(2 * kk + 1, ncv)),
+                maxiter=maxiter,
+                return_eigenvectors=False,
+            )
+        except scipy.sparse.linalg.ArpackNoConvergence:
+            raise
+        except scipy.sparse.linalg.ArpackError:
+            if i == len(starts) - 1:
+                raise
+    raise AssertionError("unreachable")
 
 
 def _warn_unsettled(op: Condensed, kk: int, mag: np.ndarray, bound: float, stacklevel):
@@ -395,13 +411,13 @@ def _find_shifted(
         elif k < ARNOLDI_K:  # the probe: a small basis, few restarts
             try:
                 mu = _arnoldi(op, kk, *ARNOLDI_SHIFT_PROBE[1:])
-            except scipy.sparse.linalg.ArpackNoConvergence:
+            except scipy.sparse.linalg.ArpackError:  # (no convergence too)
                 k = ARNOLDI_K
                 continue
         else:
             try:
                 mu = _arnoldi(op, kk, maxiter=ARNOLDI_SHIFT_MAXITER)
-            except scipy.sparse.linalg.ArpackNoConvergence:
+            except scipy.sparse.linalg.ArpackError:  # (no convergence too)
                 if op.unshifted is None:
                     raise
                 return find_root(op.unshifted(), select, limit, warn, stacklevel + 1)
@@ -457,7 +473,7 @@ def _probe(op: Condensed, select, limit: float, stacklevel: int):
         return None, False
     try:
         mu = _arnoldi(op, min(ARNOLDI_SHIFT_PROBE[0], r - 2), *ARNOLDI_SHIFT_PROBE[1:])
-    except scipy.sparse.linalg.ArpackNoConvergence:
+    except scipy.sparse.linalg.ArpackError:  # (no convergence too)
         return None, False
     if float(np.abs(mu).max(initial=0.0)) == 0:
         return None, False
@@ -472,13 +488,19 @@ def _certified(op: Condensed, mu, exhaustive: bool, select, limit: float, stackl
     eigenvalue; or one of ARPACK's is "zero"), and whether the root is too
     far from the shift for its digits (``far``).
 
-    1/mu carries the round-off of the shifted operator relative to itself,
-    |t - sigma|, so t's relative round-off is |t - sigma| / |t| times it: a
-    flight q 1e7 times the q_div took 1.4e-8 of RAM III's q_div, silently.
-    ``far`` when that factor alone, by the law of :func:`_numerics.roundoff`,
-    exceeds STABILITY_RTOL (the caller then searches unshifted, where the
-    root is computed to its own round-off; without that search the root is
-    returned with the warning of :func:`_found_root`)."""
+    An eigenvalue mu carries round-off of about eps max |mu| (absolute:
+    the operator's largest eigenvalue sets it, for LAPACK's and ARPACK's
+    alike), so t = sigma + 1/mu carries eps max |mu| (t - sigma)^2, that is
+    a relative growth max |mu| (t - sigma)^2 / |t|.  It is large where the
+    root is far below the shift (at least |t - sigma| / |t|: a flight q 1e8
+    times RAM III's q_div took its q_div 2.3e-3 off, silently) or where
+    another root lies much nearer the shift than the wanted one (a flight
+    thrust 9 times a random vehicle's critical thrust, near q_div: the
+    critical thrust 2.4e-5 off, review finding).  ``far`` when that growth,
+    by the law of :func:`_numerics.roundoff`, exceeds STABILITY_RTOL: the
+    caller then searches unshifted, where the root is computed to its own
+    round-off; without that search the root is returned with the warning of
+    :func:`_found_root`."""
     sigma = float(op.shift)
     mag = np.abs(mu)
     scale = float(mag.max())
@@ -495,15 +517,22 @@ def _certified(op: Condensed, mu, exhaustive: bool, select, limit: float, stackl
         return None, reach, rest, False
     pick = int(keep[i])
     value = float(t[pick].real)
-    cancel = abs(value - sigma) / abs(value) if value else math.inf
-    far = roundoff(cancel) > STABILITY_RTOL
+    # the unshifted search's rule for "zero": 1/|t| at or below ZERO_TOL of
+    # the largest 1/|t|, that of the root nearest 0, which is among those
+    # computed (|t| is at most the chosen root's): such a root is at infinity
+    # for it, and none is chosen (a vehicle at the edge of neutral stability)
+    nearest = float(np.abs(t[~zero]).min())
+    if abs(value) * ZERO_TOL > nearest:
+        return Root(None, min(nearest / ZERO_TOL, limit)), reach, rest, False
+    growth = scale * (value - sigma) ** 2 / abs(value) if value else math.inf
+    far = roundoff(growth) > STABILITY_RTOL
     if far and op.unshifted is not None:
         return None, reach, rest, True
     found = np.abs(t[~zero])
     found = found[found > 0]
     rho = max(float((1.0 / found).max(initial=0.0)), 1.0 / reach if reach > 0 else 0.0)
     norm = rho if op.norm is None else max(float(op.norm()), rho)
-    root = _found_root(op, value, norm, min(reach, limit), stacklevel, cancel)
+    root = _found_root(op, value, norm, min(reach, limit), stacklevel, growth)
     return root, reach, rest, far
 
 
@@ -520,13 +549,13 @@ def _found(op: Condensed, mu: complex, scale: float, bound: float, stacklevel: i
 
 
 def _found_root(
-    op: Condensed, t: float, norm: float, bound: float, stacklevel: int, cancel=1.0
+    op: Condensed, t: float, norm: float, bound: float, stacklevel: int, shifted=1.0
 ):
     """The root t of a shifted search, with :func:`_found`'s warning; ``norm``
     bounds the unshifted operator's spectral radius (the largest 1/|t| of the
-    computed roots, and 1/bound for the others); ``cancel`` = |t - sigma| /
-    |t|, what forming t from 1/mu multiplies the round-off by."""
-    _roundoff_warning(op, max(norm * abs(t), cancel), stacklevel + 1)
+    computed roots, and 1/bound for the others); ``shifted`` is the growth
+    of t's round-off from the shifted eigenvalue (:func:`_certified`)."""
+    _roundoff_warning(op, max(norm * abs(t), shifted), stacklevel + 1)
     return Root(t, bound)
 
 

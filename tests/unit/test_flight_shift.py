@@ -439,3 +439,70 @@ def test_q_div_does_not_depend_on_the_flight_q(factor, ratio):
         warnings.simplefilter("error", lvlib.AccuracyWarning)
         far = lvlib.flight_stability(v, q=ratio * ref, **terms).q_div_Pa
     assert far == pytest.approx(ref, rel=1e-12)
+
+
+def _each_by_itself(v, **kw):
+    """flight_stability with every pencil factored by itself, at 0."""
+    with pytest.MonkeyPatch.context() as m:
+        m.setattr(flight, "_reshifted_roots", lambda *a, **k: None)
+        m.setattr(
+            flight, "_flight_pencil", lambda b, N0, N1, q: flight._Equilibrated(N0, N1)
+        )
+        return lvlib.flight_stability(v, **kw)
+
+
+def test_a_start_vector_the_operator_annihilates():
+    """61 equal stations: ARPACK's start vector of ones is a uniform load,
+    which the rigid-body acceleration balances, so the condensed operator
+    maps it to 0 and ARPACK stops with its error -9 (review finding: a
+    traceback out of the shifted probe).  It starts again from another
+    vector, and the answers are the unshifted searches'."""
+    p = 61
+    x = np.linspace(0.0, 10.0, p)
+    c = np.full(p, 0.02)
+    c[0], c[-1] = 1.0, 0.3
+    v = lvlib.Vehicle(
+        "uniform",
+        x,
+        np.full(p, 50.0),
+        np.array([0.0, 10.0]),
+        np.full(2, 3e6),
+        "linear",
+        cna_s=c,
+    )
+    kw = dict(q=1e4, thrust=0.0, drag=False, crossflow=True, speed=500.0)
+    new, old = lvlib.flight_stability(v, **kw), _each_by_itself(v, **kw)
+    for f in ("q_div_Pa", "critical_thrust_N", "critical_tail_axial_force_N"):
+        assert getattr(new, f) == pytest.approx(getattr(old, f), rel=1e-9), f
+
+
+@pytest.mark.parametrize("q", [1.0, 1e3])
+def test_a_neutral_vehicle_has_the_same_divergence_shifted_or_not(q):
+    """A symmetric vehicle (equal masses and EI, equal end lifts, crossflow)
+    is neutrally stable: its roots nearest 0 are round-off, about 1e-13 Pa
+    (whether one of them is real and positive is round-off's choice too, so
+    flight q of that size are not compared), and a root of 2e9 Pa is "at
+    infinity" for the unshifted search (1/t below ZERO_TOL of the largest
+    1/t).  The shifted search applies that rule too (review finding: at
+    these q it had reported q_div = 2.1e9 Pa where the unshifted said
+    none)."""
+    p = 24
+    x = np.linspace(0.0, 10.0, p)
+    c = np.full(p, 0.02)
+    c[0] = c[-1] = 1.0
+    v = lvlib.Vehicle(
+        "sym",
+        x,
+        np.full(p, 50.0),
+        np.array([0.0, 10.0]),
+        np.full(2, 16405.23),
+        "linear",
+        cna_s=c,
+    )
+    kw = dict(q=q, thrust=0.0, drag=False, crossflow=True, speed=739.6)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", lvlib.AccuracyWarning)
+        new, old = lvlib.flight_stability(v, **kw), _each_by_itself(v, **kw)
+    assert (new.q_div_Pa is None) == (old.q_div_Pa is None)
+    if old.q_div_Pa is not None:
+        assert new.q_div_Pa == pytest.approx(old.q_div_Pa, rel=1e-9)

@@ -278,3 +278,28 @@ def test_a_shift_far_above_the_root_searches_unshifted(n):
         with pytest.warns(lvlib.AccuracyWarning, match="cannot be excluded"):
             r = find_root(alone)
         assert r.value is None
+
+
+@pytest.mark.parametrize("n", [40, 150])  # LAPACK, the probe
+def test_a_root_much_nearer_the_shift_sends_the_search_unshifted(n):
+    """Roots 1 (the wanted one), sigma + 1e-6 and i^2 + 10 (i = 1..n-2),
+    shift-inverted at sigma = 50: the root by the shift dominates, mu =
+    1e6, and every eigenvalue carries about eps 1e6 of round-off, which
+    t = 1 takes times (t - sigma)^2 = 2401 (review finding: a flight
+    thrust 9 times a vehicle's critical thrust put its critical thrust
+    2.4e-5 off, silently).  That growth, max |mu| (t - sigma)^2 / |t| =
+    2.4e9, is past the round-off law's reach of STABILITY_RTOL, so the
+    search starts over unshifted and finds t = 1 to 1e-13."""
+    sigma = 50.0
+    t = np.concatenate([[1.0, sigma + 1e-6], np.arange(1, n - 1) ** 2.0 + 10.0])
+    Ks, K0 = similar(1.0 / (t - sigma), seed=5), similar(1.0 / t, seed=6)
+    called = []
+
+    def unshifted():
+        called.append(True)
+        return dense(K0)
+
+    op = replace(dense(Ks), shift=sigma, unshifted=unshifted)
+    r = find_root(op)
+    assert called == [True]
+    assert r.value == pytest.approx(1.0, rel=1e-13)
