@@ -297,7 +297,7 @@ def _arnoldi_first(op: Condensed, select, limit: float, stacklevel: int):
     then decides)."""
     try:
         mu = _arnoldi(op, min(ARNOLDI_K, op.size - 2))
-    except scipy.sparse.linalg.ArpackNoConvergence:
+    except scipy.sparse.linalg.ArpackError:  # (no convergence too)
         return None
     scale = float(np.abs(mu).max(initial=0.0))
     pick = _pick(mu, select, scale)
@@ -328,22 +328,38 @@ def _arnoldi(
     """ARPACK's kk eigenvalues of largest magnitude of the operator (a Krylov
     basis of max(2 kk + 1, ``ncv``) vectors: for the search's k = 8, fewer
     than 20 take more solves at p = 96,876, benchmarks/README.md), in at
-    most ``maxiter`` restarts (ArpackNoConvergence beyond)."""
+    most ``maxiter`` restarts (ArpackNoConvergence beyond).
+
+    The start vector is all ones (reproducible results); where ARPACK
+    stops on it with an error of its own (a uniform load on a vehicle of
+    equal masses is balanced by its rigid-body acceleration, so the operator
+    maps it to 0: "ARPACK error -9, starting vector is zero"), it starts
+    again from a fixed pseudo-random vector, and a second failure is the
+    caller's ArpackError."""
     r = op.size
 
     def matvec(y):
         return op.matvec(np.asarray(y).reshape(-1))
 
     lin = scipy.sparse.linalg.LinearOperator((r, r), matvec=matvec, dtype=float)
-    return scipy.sparse.linalg.eigs(
-        lin,
-        k=kk,
-        which="LM",
-        v0=np.ones(r),  # reproducible results
-        ncv=min(r, max(2 * kk + 1, ncv)),
-        maxiter=maxiter,
-        return_eigenvectors=False,
-    )
+    starts = (np.ones(r), np.random.default_rng(1729).uniform(0.5, 1.5, r))
+    for i, v0 in enumerate(starts):
+        try:
+            return scipy.sparse.linalg.eigs(
+                lin,
+                k=kk,
+                which="LM",
+                v0=v0,
+                ncv=min(r, max(2 * kk + 1, ncv)),
+                maxiter=maxiter,
+                return_eigenvectors=False,
+            )
+        except scipy.sparse.linalg.ArpackNoConvergence:
+            raise
+        except scipy.sparse.linalg.ArpackError:
+            if i == len(starts) - 1:
+                raise
+    raise AssertionError("unreachable")
 
 
 def _warn_unsettled(op: Condensed, kk: int, mag: np.ndarray, bound: float, stacklevel):
@@ -382,7 +398,9 @@ def _find_shifted(
     r = op.size
     dense = dense_path(r)
     if dense and r >= ARNOLDI_SHIFT_FIRST and op.matvec is not None:
-        found = shifted_probe(op, select, limit, stacklevel + 1)
+        found, far = _probe(op, select, limit, stacklevel + 1)
+        if far and op.unshifted is not None:
+            return find_root(op.unshifted(), select, limit, warn, stacklevel + 1)
         if found is not None:
             return found
     k = ARNOLDI_SHIFT_PROBE[0]
@@ -393,13 +411,13 @@ def _find_shifted(
         elif k < ARNOLDI_K:  # the probe: a small basis, few restarts
             try:
                 mu = _arnoldi(op, kk, *ARNOLDI_SHIFT_PROBE[1:])
-            except scipy.sparse.linalg.ArpackNoConvergence:
+            except scipy.sparse.linalg.ArpackError:  # (no convergence too)
                 k = ARNOLDI_K
                 continue
         else:
             try:
                 mu = _arnoldi(op, kk, maxiter=ARNOLDI_SHIFT_MAXITER)
-            except scipy.sparse.linalg.ArpackNoConvergence:
+            except scipy.sparse.linalg.ArpackError:  # (no convergence too)
                 if op.unshifted is None:
                     raise
                 return find_root(op.unshifted(), select, limit, warn, stacklevel + 1)
@@ -407,7 +425,11 @@ def _find_shifted(
         scale = float(mag.max(initial=0.0))
         if scale == 0:  # det(A + t B) does not vanish at any finite t
             return Root(None, limit)
-        found, reach, rest = _certified(op, mu, dense, select, limit, stacklevel + 1)
+        found, reach, rest, far = _certified(
+            op, mu, dense, select, limit, stacklevel + 1
+        )
+        if far and op.unshifted is not None:
+            return find_root(op.unshifted(), select, limit, warn, stacklevel + 1)
         if found is not None:
             return found
         if reach >= limit:
@@ -435,26 +457,50 @@ def shifted_probe(
     the one ``select`` chooses among those; ``searched`` is min(R - sigma,
     ``limit``).  A few solves instead of LAPACK's O(r^3) on the formed
     operator (:func:`find_root` asks it first from ARNOLDI_SHIFT_FIRST rows,
-    as the unshifted search asks ARPACK first from ARNOLDI_FIRST).
+    as the unshifted search asks ARPACK first from ARNOLDI_FIRST).  None too
+    where the root is so far below the shift that t = sigma + 1/mu loses
+    more than STABILITY_RTOL to cancellation (:func:`_certified`).
     """
+    found, far = _probe(op, select, limit, stacklevel + 1)
+    return None if far else found
+
+
+def _probe(op: Condensed, select, limit: float, stacklevel: int):
+    """:func:`shifted_probe`'s root (or None) and whether it is too far
+    from the shift (:func:`_certified`)."""
     r = op.size
     if op.shift == 0 or op.matvec is None or r < 8:
-        return None
+        return None, False
     try:
         mu = _arnoldi(op, min(ARNOLDI_SHIFT_PROBE[0], r - 2), *ARNOLDI_SHIFT_PROBE[1:])
-    except scipy.sparse.linalg.ArpackNoConvergence:
-        return None
+    except scipy.sparse.linalg.ArpackError:  # (no convergence too)
+        return None, False
     if float(np.abs(mu).max(initial=0.0)) == 0:
-        return None
-    found, _, _ = _certified(op, mu, False, select, limit, stacklevel + 1)
-    return found
+        return None, False
+    found, _, _, far = _certified(op, mu, False, select, limit, stacklevel + 1)
+    return found, far
 
 
 def _certified(op: Condensed, mu, exhaustive: bool, select, limit: float, stacklevel):
     """The root ``select`` chooses among the computed roots t = sigma + 1/mu
     that lie within the certified reach (None if none), the reach R - sigma,
-    and whether every other root is as far (``exhaustive``: LAPACK's every
-    eigenvalue; or one of ARPACK's is "zero")."""
+    whether every other root is as far (``exhaustive``: LAPACK's every
+    eigenvalue; or one of ARPACK's is "zero"), and whether the root is too
+    far from the shift for its digits (``far``).
+
+    An eigenvalue mu carries round-off of about eps max |mu| (absolute:
+    the operator's largest eigenvalue sets it, for LAPACK's and ARPACK's
+    alike), so t = sigma + 1/mu carries eps max |mu| (t - sigma)^2, that is
+    a relative growth max |mu| (t - sigma)^2 / |t|.  It is large where the
+    root is far below the shift (at least |t - sigma| / |t|: a flight q 1e8
+    times RAM III's q_div took its q_div 2.3e-3 off, silently) or where
+    another root lies much nearer the shift than the wanted one (a flight
+    thrust 9 times a random vehicle's critical thrust, near q_div: the
+    critical thrust 2.4e-5 off, review finding).  ``far`` when that growth,
+    by the law of :func:`_numerics.roundoff`, exceeds STABILITY_RTOL: the
+    caller then searches unshifted, where the root is computed to its own
+    round-off; without that search the root is returned with the warning of
+    :func:`_found_root`."""
     sigma = float(op.shift)
     mag = np.abs(mu)
     scale = float(mag.max())
@@ -468,14 +514,26 @@ def _certified(op: Condensed, mu, exhaustive: bool, select, limit: float, stackl
     keep = np.flatnonzero(inside)
     i = select(t[keep].real) if keep.size else None
     if i is None:
-        return None, reach, rest
+        return None, reach, rest, False
     pick = int(keep[i])
+    value = float(t[pick].real)
+    # the unshifted search's rule for "zero": 1/|t| at or below ZERO_TOL of
+    # the largest 1/|t|, that of the root nearest 0, which is among those
+    # computed (|t| is at most the chosen root's): such a root is at infinity
+    # for it, and none is chosen (a vehicle at the edge of neutral stability)
+    nearest = float(np.abs(t[~zero]).min())
+    if abs(value) * ZERO_TOL > nearest:
+        return Root(None, min(nearest / ZERO_TOL, limit)), reach, rest, False
+    growth = scale * (value - sigma) ** 2 / abs(value) if value else math.inf
+    far = roundoff(growth) > STABILITY_RTOL
+    if far and op.unshifted is not None:
+        return None, reach, rest, True
     found = np.abs(t[~zero])
     found = found[found > 0]
     rho = max(float((1.0 / found).max(initial=0.0)), 1.0 / reach if reach > 0 else 0.0)
     norm = rho if op.norm is None else max(float(op.norm()), rho)
-    root = _found_root(op, float(t[pick].real), norm, min(reach, limit), stacklevel)
-    return root, reach, rest
+    root = _found_root(op, value, norm, min(reach, limit), stacklevel, growth)
+    return root, reach, rest, far
 
 
 def _found(op: Condensed, mu: complex, scale: float, bound: float, stacklevel: int):
@@ -490,11 +548,14 @@ def _found(op: Condensed, mu: complex, scale: float, bound: float, stacklevel: i
     return Root(float(1.0 / mu.real), bound)
 
 
-def _found_root(op: Condensed, t: float, norm: float, bound: float, stacklevel: int):
+def _found_root(
+    op: Condensed, t: float, norm: float, bound: float, stacklevel: int, shifted=1.0
+):
     """The root t of a shifted search, with :func:`_found`'s warning; ``norm``
     bounds the unshifted operator's spectral radius (the largest 1/|t| of the
-    computed roots, and 1/bound for the others)."""
-    _roundoff_warning(op, norm * abs(t), stacklevel + 1)
+    computed roots, and 1/bound for the others); ``shifted`` is the growth
+    of t's round-off from the shifted eigenvalue (:func:`_certified`)."""
+    _roundoff_warning(op, max(norm * abs(t), shifted), stacklevel + 1)
     return Root(t, bound)
 
 
