@@ -477,11 +477,21 @@ def _probe(op: Condensed, select, limit: float, stacklevel: int):
         return None, False
     if float(np.abs(mu).max(initial=0.0)) == 0:
         return None, False
-    found, _, _, far = _certified(op, mu, False, select, limit, stacklevel + 1)
+    found, _, _, far = _certified(
+        op, mu, False, select, limit, stacklevel + 1, keep_far=False
+    )
     return found, far
 
 
-def _certified(op: Condensed, mu, exhaustive: bool, select, limit: float, stacklevel):
+def _certified(
+    op: Condensed,
+    mu,
+    exhaustive: bool,
+    select,
+    limit: float,
+    stacklevel,
+    keep_far: bool = True,
+):
     """The root ``select`` chooses among the computed roots t = sigma + 1/mu
     that lie within the certified reach (None if none), the reach R - sigma,
     whether every other root is as far (``exhaustive``: LAPACK's every
@@ -499,8 +509,9 @@ def _certified(op: Condensed, mu, exhaustive: bool, select, limit: float, stackl
     critical thrust 2.4e-5 off, review finding).  ``far`` when that growth,
     by the law of :func:`_numerics.roundoff`, exceeds STABILITY_RTOL: the
     caller then searches unshifted, where the root is computed to its own
-    round-off; without that search the root is returned with the warning of
-    :func:`_found_root`."""
+    round-off; without that search (and with ``keep_far``) the root is
+    returned with the warning of :func:`_found_root`.  The root nearest 0,
+    on which the rule for "zero" below rests, is held to the same law."""
     sigma = float(op.shift)
     mag = np.abs(mu)
     scale = float(mag.max())
@@ -521,12 +532,22 @@ def _certified(op: Condensed, mu, exhaustive: bool, select, limit: float, stackl
     # the largest 1/|t|, that of the root nearest 0, which is among those
     # computed (|t| is at most the chosen root's): such a root is at infinity
     # for it, and none is chosen (a vehicle at the edge of neutral stability)
-    nearest = float(np.abs(t[~zero]).min())
+    finite = t[~zero]
+    near = finite[np.argmin(np.abs(finite))]
+    nearest = float(abs(near))
+
+    def growth_of(z) -> float:
+        return scale * abs(z - sigma) ** 2 / abs(z) if z != 0 else math.inf
+
+    growth = growth_of(value)
     if abs(value) * ZERO_TOL > nearest:
-        return Root(None, min(nearest / ZERO_TOL, limit)), reach, rest, False
-    growth = scale * (value - sigma) ** 2 / abs(value) if value else math.inf
+        if roundoff(growth_of(near)) > STABILITY_RTOL:  # is "nearest" round-off?
+            growth = math.inf  # (review finding: a 1e-12 root computed as
+            # -6.8e-13 had the root at 1 dropped as "at infinity", silently)
+        else:
+            return Root(None, min(nearest / ZERO_TOL, limit)), reach, rest, False
     far = roundoff(growth) > STABILITY_RTOL
-    if far and op.unshifted is not None:
+    if far and (op.unshifted is not None or not keep_far):
         return None, reach, rest, True
     found = np.abs(t[~zero])
     found = found[found > 0]

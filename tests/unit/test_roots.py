@@ -7,6 +7,7 @@ roots.  These tests hold the driver to roots known by construction, and the
 two constructions to one spectrum.
 """
 
+import warnings
 from dataclasses import replace
 
 import numpy as np
@@ -303,3 +304,34 @@ def test_a_root_much_nearer_the_shift_sends_the_search_unshifted(n):
     r = find_root(op)
     assert called == [True]
     assert r.value == pytest.approx(1.0, rel=1e-13)
+
+
+def test_a_round_off_root_nearest_zero_does_not_decide_what_is_zero():
+    """Roots 1e-12, 1 and i^2 + 10, shifted at 1000: the root 1e-12 comes
+    out of t = sigma + 1/mu as round-off (about eps max |mu| sigma^2, here
+    -6.8e-13), and the rule for "zero" (a root beyond 1/ZERO_TOL times the
+    one nearest 0 is at infinity) had dropped the wanted root on it, with no
+    warning (review finding).  That nearest root is held to the round-off
+    law too: the search goes unshifted and finds 1e-12."""
+    n, sigma = 40, 1e3
+    t = np.concatenate([[1e-12, 1.0], np.arange(1, n - 1) ** 2.0 + 10.0])
+    K0, Ks = similar(1.0 / t, seed=3), similar(1.0 / (t - sigma), seed=4)
+    near = sigma + 1.0 / roots._dense_eigenvalues(dense(Ks))
+    assert min(near, key=abs).real < 0  # the round-off the test is about
+    op = replace(dense(Ks), shift=sigma, unshifted=lambda: dense(K0))
+    assert find_root(op).value == pytest.approx(1e-12, rel=1e-6)
+
+
+def test_the_probe_says_nothing_of_a_root_it_does_not_return():
+    """shifted_probe without an unshifted operator, on a root whose
+    round-off growth is past the law (a root 1e-6 from the shift, the wanted
+    one at 1 with sigma = 50, the others from 200 up): None, and no
+    AccuracyWarning about a root it did not give (review finding)."""
+    sigma, n = 50.0, 150
+    t = np.concatenate([[1.0, sigma + 1e-6], 200.0 * 10 ** (np.arange(n - 2) / 5.0)])
+    op = replace(dense(similar(1.0 / (t - sigma), seed=5)), shift=sigma)
+    found, far = roots._probe(op, smallest_positive, np.inf, 3)
+    assert far  # the probe certified t = 1, past the round-off law
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", lvlib.AccuracyWarning)
+        assert roots.shifted_probe(op, smallest_positive) is None
