@@ -359,6 +359,12 @@ def _unsettled(
     )
 
 
+class _Restart(Exception):
+    """A resolution-limited field None on the refinement's first mesh was
+    found on a finer one (:func:`continuous`): the refinement starts again
+    from the coarsest mesh that found it."""
+
+
 def continuous(
     *,
     refined: Mapping[str, str],
@@ -432,12 +438,16 @@ def continuous(
         Refined fields whose existence depends on the mesh's resolution ->
         the result field holding how far a mesh searched for them (a root
         above a mesh's reach is None there).  Where such a field is None on
-        the first mesh and found on one four times finer, or on any mesh of
-        the refinement, beyond the first mesh's reach, the refinement starts
-        from finer meshes (doubling) until the first mesh finds it; found
-        within that reach, or where the doubled first mesh would pass
-        ``n_max``, it is a VehicleDataError (the limit is not established).
-        Such a field is solved on every mesh (``partial`` too).
+        the first mesh and found on one four times finer beyond the first
+        mesh's reach, the refinement starts from finer meshes (doubling)
+        until the first mesh finds it.  Such a field is searched on every
+        mesh of the refinement (``partial`` too), and where one finds it the
+        refinement starts again from the coarsest mesh that did (beyond the
+        first mesh's reach or within it: a mesh's own root can lie just
+        beyond its reach while the limit's lies within it), keeping the
+        meshes solved so far; a mesh past ``n_max``, or the field gone again
+        on a finer mesh, is a VehicleDataError (the limit is not
+        established).
     min_stations : callable, optional
         ``min_stations(arguments)`` (the arguments with their defaults) is the
         fewest stations the lumped solver takes for them, for example
@@ -543,7 +553,7 @@ def continuous(
             )
         return counts
 
-    def _solve_limit(dv, solve, arguments, tol, n_stations, needed, first=None):
+    def _solve_limit(dv, solve, arguments, tol, n_stations, needed):
         extra = (
             (lambda v, counts: {})
             if mesh_arguments is None
@@ -611,8 +621,7 @@ def continuous(
 
         if n_stations is not None:
             return done(at(dv.segment_counts(n_stations)), {}, None)
-        counts = _first_mesh(dv, arguments, needed, lump) if first is None else first
-        coarse = at(counts)
+        counts = _first_mesh(dv, arguments, needed, lump)
 
         def beyond_reach(coarse, counts) -> bool:
             """A resolution-limited field None here, found four times finer
@@ -627,28 +636,39 @@ def continuous(
                         return True
             return False
 
-        while beyond_reach(coarse, counts):
-            counts = 2 * counts
-            coarse = at(counts)
-        names = [f for f in refined if getattr(coarse, f) is not None]
-        # a field None on the first mesh is confirmed None on one four times
-        # finer (after the refinement, which usually solves that mesh anyway)
-        absent = [f for f in refined if f not in names]
-        if not names:
-            appears(at(4 * counts), absent)
-            return done(coarse, {}, None)
-        shapes = [np.shape(getattr(coarse, f)) for f in names]
-        if exact is not None and exact(arguments):
-            values = {f: getattr(coarse, f) for f in names}
-            errors = [np.zeros(shape) for shape in shapes]
-            order = [np.full(shape, np.nan) for shape in shapes]
-            n_fine, converged, result = 0, True, coarse
-        else:
-            sizes = [int(np.prod(shape)) for shape in shapes]
-            cuts = np.cumsum(sizes)[:-1]
-            # resolution-limited fields None on the first mesh: searched on
-            # every mesh (a finer one may find them beyond the first's reach)
-            late = [f for f in absent if f in (resolved or {})]
+        def found_later(late, counts) -> np.ndarray | None:
+            """The coarsest mesh finer than ``counts`` on which a field of
+            ``late`` (resolution-limited, None on the mesh ``counts``) was
+            found, to start the refinement from; None if none was."""
+            n_first = lump(counts).n_stations
+            found = []
+            for key, (fs, r) in solved.items():
+                mesh = np.frombuffer(key, dtype=counts.dtype)
+                n = lump(mesh).n_stations
+                for f in late:
+                    if n > n_first and (fs is None or f in fs):
+                        if getattr(r, f) is not None:
+                            found.append((n, f, mesh))
+            if not found:
+                return None
+            n, f, mesh = min(found, key=lambda nfm: nfm[0])
+            if n > n_max:  # no refinement can start there
+                raise VehicleDataError(
+                    _unsettled(
+                        dv,
+                        f,
+                        getattr(solved[mesh.tobytes()][1], f),
+                        n,
+                        n_first,
+                        what,
+                        arguments.get("q", dv.dynamic_pressure),
+                    )
+                )
+            return mesh
+
+        def quantity_of(coarse, counts, names, shapes, cuts, late):
+            """The refined fields of a lumped mesh as one vector
+            (:func:`refine`'s quantity) for the refinement from ``coarse``."""
 
             def quantity(v: Vehicle, wanted=None) -> np.ndarray:
                 here = counts_of[id(v)]  # v is one of lump's meshes
@@ -659,6 +679,8 @@ def continuous(
                     asked = [f for f, w in zip(names, parts, strict=True) if w.any()]
                 fields = None if wanted is None else frozenset(asked + late)
                 r = at(here, v, fields)
+                if any(getattr(r, f) is not None for f in late):
+                    raise _Restart  # found here: start the refinement here
                 vals = [
                     getattr(r, f) if f in asked else np.full(shape, np.nan)
                     for f, shape in zip(names, shapes, strict=True)
@@ -678,47 +700,62 @@ def continuous(
                     )
                 return _vector(vals)
 
+            return quantity
+
+        while True:  # (a start from a finer first mesh goes round again)
+            coarse = at(counts)
+            while beyond_reach(coarse, counts):
+                counts = 2 * counts
+                coarse = at(counts)
+            names = [f for f in refined if getattr(coarse, f) is not None]
+            # a field None on the first mesh is confirmed None on one four
+            # times finer (after the refinement, which usually solves that
+            # mesh anyway); a resolution-limited one is searched on every
+            # mesh, and where one finds it, the refinement starts again from
+            # the coarsest such mesh (its reach there is the first's)
+            absent = [f for f in refined if f not in names]
+            late = [f for f in absent if f in (resolved or {})]
+            if not names:
+                at(4 * counts)
+                restart = found_later(late, counts)
+                if restart is not None:
+                    counts = restart
+                    continue
+                appears(at(4 * counts), absent)
+                return done(coarse, {}, None)
+            shapes = [np.shape(getattr(coarse, f)) for f in names]
+            if exact is not None and exact(arguments):
+                values = {f: getattr(coarse, f) for f in names}
+                errors = [np.zeros(shape) for shape in shapes]
+                order = [np.full(shape, np.nan) for shape in shapes]
+                n_fine, converged, result = 0, True, coarse
+                break
+            sizes = [int(np.prod(shape)) for shape in shapes]
+            cuts = np.cumsum(sizes)[:-1]
+            quantity = quantity_of(coarse, counts, names, shapes, cuts, late)
+
             cap = n_max
             if n_max_per_first is not None:
                 cap = max(n_max, n_max_per_first * lump(counts).n_stations)
-            res = refine(
-                dv,
-                quantity,
-                rtol=tol,
-                n_max=cap,
-                what=what,
-                counts=counts,
-                lump=lump,
-                partial=partial is not None,
-            )
-            finest = counts * 2 ** (len(res.levels) - 1)
-            for f in late:  # found on a finer mesh: beyond the first's reach?
-                reach = getattr(coarse, resolved[f])
-                found = [
-                    (lump(np.frombuffer(key, dtype=int)).n_stations, getattr(r, f))
-                    for key, (fs, r) in solved.items()
-                    if (fs is None or f in fs) and getattr(r, f) is not None
-                ]
-                if not found:
-                    continue
-                n_found, value = max(found, key=lambda nv: nv[0])
-                twice = 2 * counts
-                if reach is not None and abs(value) > reach:
-                    if lump(twice).n_stations <= n_max:  # start finer
-                        return _solve_limit(
-                            dv, solve, arguments, tol, None, needed, twice
-                        )
-                raise VehicleDataError(
-                    _unsettled(
-                        dv,
-                        f,
-                        value,
-                        n_found,
-                        lump(counts).n_stations,
-                        what,
-                        arguments.get("q", dv.dynamic_pressure),
-                    )
+            try:
+                res = refine(
+                    dv,
+                    quantity,
+                    rtol=tol,
+                    n_max=cap,
+                    what=what,
+                    counts=counts,
+                    lump=lump,
+                    partial=partial is not None,
                 )
+            except _Restart:
+                # stopped on the first mesh that found a late field, before
+                # the refinement could warn of a tolerance it will not need
+                # (review finding: a discarded refinement's "did not reach
+                # rtol" had been said, and raised under an "error" filter)
+                counts = found_later(late, counts)
+                continue
+            finest = counts * 2 ** (len(res.levels) - 1)
             result = coarse if base == "coarse" else at(finest, fields=frozenset())
             if base != "coarse" and solved[finest.tobytes()][0] is not None:
                 # the partners of the fields the finest mesh did not solve:
@@ -745,8 +782,10 @@ def continuous(
             }
             errors = split[1]
             n_fine, converged = res.n_stations, res.converged
-        if absent:
-            appears(at(4 * counts), absent)
+            break
+        others = [f for f in absent if f not in late]
+        if others:
+            appears(at(4 * counts), others)
         keys = [refined[f] for f in names]
 
         def form(a, shape):

@@ -209,3 +209,44 @@ def test_a_critical_load_beyond_the_first_meshes_reach_starts_the_refinement_fin
     a = refine(soft, field, rtol=est["rtol"], counts=first, n_max=cap)
     assert r.critical_thrust_N == a.value[0]
     assert est["critical_thrust_N"] == a.error_estimate[0]
+
+
+def test_a_discarded_refinement_says_nothing():
+    """EI x 0.1 at three times the flight q: the refinement from the
+    35-station mesh finds a critical thrust beyond its reach on a finer mesh
+    and starts again from it, converging there.  The discarded refinement
+    had warned that it did not reach rtol, and under an "error" filter the
+    call had raised (review finding); it stops where the load appears."""
+    from dataclasses import replace
+
+    dv = replace(DV, ei=DV.ei * 0.1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", lvlib.AccuracyWarning)
+        r = lvlib.flight_stability(dv, q=3 * DV.dynamic_pressure)
+    assert r.error_estimate["converged"] and r.critical_thrust_N is not None
+
+
+def test_a_critical_load_found_within_the_first_meshs_reach_is_refined():
+    """The deck's nose (x > 2.55 m) 5 % softer, at 0.01 times its q: the
+    35-station mesh resolves loads up to 104,480 N, and its own critical
+    thrust, 104,743 N, is above that, so it reports none; every mesh from 69
+    stations finds it, below that reach.  The limit is the refinement of the
+    field from the 69-station mesh, to the bit (review finding: it had
+    raised a VehicleDataError, "at the edge of existing")."""
+    from dataclasses import replace
+
+    ei = DV.ei.copy()
+    ei[DV.x > 2.55] *= 0.95
+    dv = replace(DV, ei=ei, name="nose_soft")
+    q = 0.01 * DV.dynamic_pressure
+    r = lvlib.flight_stability(dv, q=q)
+
+    def field(v):
+        none = np.zeros(v.n_stations)
+        return lvlib.flight_stability(v, q=q, multiplied_lift=none).critical_thrust_N
+
+    c0 = dv.segment_counts(30)
+    assert field(dv.lumped(counts=c0)) is None
+    a = refine(dv, field, rtol=r.error_estimate["rtol"], counts=2 * c0)
+    assert r.critical_thrust_N == a.value[0]
+    assert r.error_estimate["critical_thrust_N"] == a.error_estimate[0]
