@@ -451,25 +451,26 @@ def _each_by_itself(v, **kw):
         return lvlib.flight_stability(v, **kw)
 
 
+def _even_vehicle(name: str, p: int, ei: float, nose_lift: float) -> lvlib.Vehicle:
+    """p equal stations of 50 kg over 10 m, a constant EI [N m^2], and a
+    C_N_alpha S of 0.02 m^2 per station, 1.0 at the tail and ``nose_lift``
+    at the nose."""
+    c = np.full(p, 0.02)
+    c[0], c[-1] = 1.0, nose_lift
+    x = np.linspace(0.0, 10.0, p)
+    ends = np.array([0.0, 10.0])
+    return lvlib.Vehicle(
+        name, x, np.full(p, 50.0), ends, np.full(2, ei), "linear", cna_s=c
+    )
+
+
 def test_a_start_vector_the_operator_annihilates():
     """61 equal stations: ARPACK's start vector of ones is a uniform load,
     which the rigid-body acceleration balances, so the condensed operator
     maps it to 0 and ARPACK stops with its error -9 (review finding: a
     traceback out of the shifted probe).  It starts again from another
     vector, and the answers are the unshifted searches'."""
-    p = 61
-    x = np.linspace(0.0, 10.0, p)
-    c = np.full(p, 0.02)
-    c[0], c[-1] = 1.0, 0.3
-    v = lvlib.Vehicle(
-        "uniform",
-        x,
-        np.full(p, 50.0),
-        np.array([0.0, 10.0]),
-        np.full(2, 3e6),
-        "linear",
-        cna_s=c,
-    )
+    v = _even_vehicle("uniform", 61, ei=3e6, nose_lift=0.3)
     kw = dict(q=1e4, thrust=0.0, drag=False, crossflow=True, speed=500.0)
     new, old = lvlib.flight_stability(v, **kw), _each_by_itself(v, **kw)
     for f in ("q_div_Pa", "critical_thrust_N", "critical_tail_axial_force_N"):
@@ -486,19 +487,7 @@ def test_a_neutral_vehicle_has_the_same_divergence_shifted_or_not(q):
     1/t).  The shifted search applies that rule too (review finding: at
     these q it had reported q_div = 2.1e9 Pa where the unshifted said
     none)."""
-    p = 24
-    x = np.linspace(0.0, 10.0, p)
-    c = np.full(p, 0.02)
-    c[0] = c[-1] = 1.0
-    v = lvlib.Vehicle(
-        "sym",
-        x,
-        np.full(p, 50.0),
-        np.array([0.0, 10.0]),
-        np.full(2, 16405.23),
-        "linear",
-        cna_s=c,
-    )
+    v = _even_vehicle("sym", 24, ei=16405.23, nose_lift=1.0)
     kw = dict(q=q, thrust=0.0, drag=False, crossflow=True, speed=739.6)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", lvlib.AccuracyWarning)
